@@ -1,0 +1,52 @@
+"""ffct: computed-torque control of free-flying robots, full-order and model-simplified.
+
+After Koningstein-style Jacobian augmentation and its model simplification (the
+paper in ``shared/paper``): a full-order controller solves momentum-rate rows plus
+endpoint rows for all accelerations; a simplified one neglects body acceleration but
+keeps body velocity, and solves only the fixed-base arm Jacobian.
+"""
+
+from ffct.catalog import load, names, ready_configuration
+from ffct.errors import (
+    ArmNotFoundError,
+    BaseKindError,
+    ConfigurationError,
+    EndpointError,
+    FfctError,
+    FrameNotFoundError,
+    InfeasibleError,
+    InvalidMassError,
+    JointNotFoundError,
+    PlanarModelError,
+    RobotFileError,
+    SingularConfigurationError,
+    TaskError,
+    UnknownRobotError,
+)
+from ffct.robot import Arm, Payload, Robot, load_robot
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Arm",
+    "ArmNotFoundError",
+    "BaseKindError",
+    "ConfigurationError",
+    "EndpointError",
+    "FfctError",
+    "FrameNotFoundError",
+    "InfeasibleError",
+    "InvalidMassError",
+    "JointNotFoundError",
+    "Payload",
+    "PlanarModelError",
+    "Robot",
+    "RobotFileError",
+    "SingularConfigurationError",
+    "TaskError",
+    "UnknownRobotError",
+    "load",
+    "load_robot",
+    "names",
+    "ready_configuration",
+]

@@ -1,0 +1,203 @@
+"""The robots shipped with ffct, addressable by name from the API and the CLI.
+
+========================  =====  ===================================================
+name                      nv     what it is
+========================  =====  ===================================================
+planar-two-arm            7      the paper's Table 1 laboratory robot (planar body)
+spacecraft-7dof           13     400 kg spacecraft bus, one 7-DoF arm (urdf/)
+spacecraft-dual-7dof      20     the same bus with two 7-DoF arms (urdf/)
+panda-spacecraft          13     example-robot-data's Panda on a 400 kg bus
+baxter-free-flyer         20     example-robot-data's Baxter, free-flyer root, head
+                                 and grippers locked
+========================  =====  ===================================================
+
+Each entry also carries a "ready" configuration (named joint angles in degrees,
+away from singularities) that the CLI, the analyses and the examples use.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from ffct.errors import UnknownRobotError
+from ffct.robot import Robot, _read_urdf, load_robot, lock_joints
+
+
+def urdf_dir() -> Path:
+    """Directory of the URDFs shipped with ffct (``$FFCT_URDF_DIR`` overrides it)."""
+    env = os.environ.get("FFCT_URDF_DIR")
+    return Path(env) if env else Path(__file__).resolve().parent.parent / "urdf"
+
+
+@dataclass(frozen=True)
+class CatalogEntry:
+    """A named robot.
+
+    Attributes:
+        name: Catalog name.
+        description: One line for humans.
+        build: Builds the robot.
+        ready_deg: Ready configuration, joint angles in degrees.
+        reference: Where the model and its mass properties come from.
+    """
+
+    name: str
+    description: str
+    build: Callable[[], Robot] = field(repr=False)
+    ready_deg: Mapping[str, float] = field(default_factory=dict)
+    reference: str = ""
+
+
+# The paper's configuration: 45 deg shoulders, 90 deg elbows, mirror symmetric, both
+# endpoints in front of the body (see ffct/analysis for the sensitivity to this choice).
+PLANAR_READY_DEG = {"left_shoulder": 45.0, "left_elbow": -90.0,
+                    "right_shoulder": -45.0, "right_elbow": 90.0}
+
+# 45 deg shoulder pitch, 90 deg elbow, wrist pitched back: tools straight ahead of the
+# bus, Jacobian condition number 8.8 (urdf/README.md). Both arms share the same mount
+# rotation, so the mirror image of a left pose negates the roll joints 1, 3, 5, 7.
+_ARM7_READY_DEG = {"joint1": 0.0, "joint2": 45.0, "joint3": 0.0, "joint4": -90.0,
+                   "joint5": 0.0, "joint6": 45.0, "joint7": 0.0}
+
+
+def _arm7_ready(prefix: str, mirror: bool = False) -> dict[str, float]:
+    sign = {"joint1": -1.0, "joint3": -1.0, "joint5": -1.0, "joint7": -1.0} if mirror else {}
+    return {f"{prefix}_{k}": sign.get(k, 1.0) * v for k, v in _ARM7_READY_DEG.items()}
+
+
+def _planar_two_arm() -> Robot:
+    return load_robot(urdf_dir() / "planar_two_arm.urdf", base="planar",
+                      endpoints={"left": "left_tip", "right": "right_tip"},
+                      name="planar-two-arm")
+
+
+def _spacecraft_7dof() -> Robot:
+    return load_robot(urdf_dir() / "spacecraft_7dof.urdf", base="free-flyer",
+                      endpoints={"arm": "arm_tool"}, name="spacecraft-7dof")
+
+
+def _spacecraft_dual_7dof() -> Robot:
+    return load_robot(urdf_dir() / "spacecraft_dual_7dof.urdf", base="free-flyer",
+                      endpoints={"left": "left_tool", "right": "right_tool"},
+                      name="spacecraft-dual-7dof")
+
+
+def _erd_urdf(robot: str) -> str:
+    """Path of an example-robot-data URDF, without loading meshes."""
+    from example_robot_data.robots_loader import ROBOTS, getModelPath  # lazy: slow import
+
+    loader = ROBOTS[robot]
+    relative = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
+    return os.path.join(getModelPath(relative), relative)
+
+
+#: Spacecraft bus added under example-robot-data arms: 400 kg, 1.2 x 1.2 x 1.0 m box.
+BUS_MASS = 400.0  # [kg]
+BUS_SIZE = (1.2, 1.2, 1.0)  # [m]
+
+
+def _panda_spacecraft() -> Robot:
+    model = _read_urdf(_erd_urdf("panda"), "free-flyer")
+    model = lock_joints(model, ["panda_finger_joint1", "panda_finger_joint2"])
+    # The Panda's base link is mounted on the top face of the bus: bus centre 0.5 m below.
+    bus = pin.Inertia.FromBox(BUS_MASS, *BUS_SIZE)
+    model.inertias[1] = model.inertias[1] + pin.SE3(np.eye(3), np.array([0, 0, -0.5])).act(bus)
+    return Robot(model, "free-flyer", name="panda-spacecraft",
+                 endpoints={"arm": "panda_hand_tcp"},
+                 source="example-robot-data panda + 400 kg bus")
+
+
+def _baxter_free_flyer() -> Robot:
+    model = _read_urdf(_erd_urdf("baxter"), "free-flyer")
+    model = lock_joints(model, ["head_pan", "l_gripper_l_finger_joint",
+                                "l_gripper_r_finger_joint", "r_gripper_l_finger_joint",
+                                "r_gripper_r_finger_joint"])
+    return Robot(model, "free-flyer", name="baxter-free-flyer",
+                 endpoints={"left": "left_gripper", "right": "right_gripper"},
+                 source="example-robot-data baxter, free-flyer root, head and grippers locked")
+
+
+_BAXTER_READY_ARM = {"s0": 0.0, "s1": -30.0, "e0": 0.0, "e1": 60.0, "w0": 0.0, "w1": 30.0,
+                     "w2": 0.0}
+
+CATALOG: dict[str, CatalogEntry] = {
+    e.name: e
+    for e in [
+        CatalogEntry("planar-two-arm",
+                     "the paper's Table 1 robot: planar body with two two-link arms",
+                     _planar_two_arm, PLANAR_READY_DEG, "paper, Table 1"),
+        CatalogEntry("spacecraft-7dof", "400 kg spacecraft bus with one 7-DoF arm",
+                     _spacecraft_7dof, _arm7_ready("arm"), "urdf/README.md"),
+        CatalogEntry("spacecraft-dual-7dof", "400 kg spacecraft bus with two 7-DoF arms",
+                     _spacecraft_dual_7dof,
+                     {**_arm7_ready("left"), **_arm7_ready("right", mirror=True)},
+                     "urdf/README.md"),
+        CatalogEntry("panda-spacecraft",
+                     "example-robot-data Panda (fingers locked) on a 400 kg bus",
+                     _panda_spacecraft,
+                     {"panda_joint2": -45.0, "panda_joint4": -135.0, "panda_joint6": 90.0,
+                      "panda_joint7": 45.0}, "example-robot-data"),
+        CatalogEntry("baxter-free-flyer",
+                     "example-robot-data Baxter with a free-flyer root, head and grippers "
+                     "locked", _baxter_free_flyer,
+                     {**{f"left_{k}": v for k, v in _BAXTER_READY_ARM.items()},
+                      **{f"right_{k}": v for k, v in _BAXTER_READY_ARM.items()}},
+                     "example-robot-data"),
+    ]
+}
+
+
+def names() -> tuple[str, ...]:
+    """Names of the catalog robots."""
+    return tuple(CATALOG)
+
+
+def entry(name: str) -> CatalogEntry:
+    """The catalog entry called ``name``.
+
+    Raises:
+        UnknownRobotError: No such entry (the message lists the valid names).
+    """
+    try:
+        return CATALOG[name]
+    except KeyError:
+        raise UnknownRobotError(name, CATALOG) from None
+
+
+def load(name_or_path: str | os.PathLike[str], base: str = "free-flyer",
+         **kwargs: object) -> Robot:
+    """Load a catalog robot by name, or a URDF file by path.
+
+    Args:
+        name_or_path: A catalog name (see :func:`names`) or a path to a URDF file.
+        base: Base kind for a URDF path (catalog robots know their own).
+        **kwargs: Passed to :func:`ffct.load_robot` for a URDF path.
+
+    Raises:
+        UnknownRobotError: Neither a catalog name nor an existing file.
+    """
+    key = str(name_or_path)
+    if key in CATALOG:
+        return CATALOG[key].build()
+    path = Path(key).expanduser()
+    if path.exists() or key.endswith(".urdf"):
+        return load_robot(path, base=base, **kwargs)  # type: ignore[arg-type]
+    raise UnknownRobotError(key, CATALOG)
+
+
+def ready_configuration(robot: Robot, body: object = None) -> np.ndarray:
+    """The catalog's ready configuration of ``robot`` (by its name), else neutral.
+
+    Args:
+        robot: A robot; its ``name`` selects the catalog entry.
+        body: Optional body pose, as for :meth:`Robot.q_from_angles`.
+    """
+    angles = CATALOG[robot.name].ready_deg if robot.name in CATALOG else {}
+    known = {k: v for k, v in angles.items() if k in robot.joint_names}
+    return robot.q_from_angles(known, degrees=True, body=body)  # type: ignore[arg-type]

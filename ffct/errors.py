@@ -1,0 +1,144 @@
+"""Exceptions raised by ffct.
+
+Every error ffct raises on purpose derives from :class:`FfctError`, so a control
+loop can catch one type. Subclasses carry the offending value and, where there is a
+finite set of valid alternatives, list them in the message.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+
+def _names(valid: Iterable[str], limit: int = 40) -> str:
+    names = sorted(dict.fromkeys(str(v) for v in valid))
+    shown = ", ".join(repr(n) for n in names[:limit])
+    if len(names) > limit:
+        shown += f", ... ({len(names) - limit} more)"
+    return shown or "(none)"
+
+
+class FfctError(Exception):
+    """Root of every exception raised by ffct."""
+
+
+class RobotFileError(FfctError, OSError):
+    """A robot description file is missing, unreadable or malformed."""
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(f"cannot load robot description '{path}': {reason}")
+
+
+class UnknownRobotError(FfctError, KeyError):
+    """A catalog robot name that does not exist and is not a file."""
+
+    def __init__(self, name: str, valid: Iterable[str]) -> None:
+        self.name = name
+        self.valid = tuple(valid)
+        super().__init__(
+            f"robot '{name}' is neither a catalog robot nor an existing URDF file; "
+            f"catalog robots are: {_names(self.valid)}"
+        )
+
+    def __str__(self) -> str:  # KeyError would print the message in quotes
+        return str(self.args[0])
+
+
+class BaseKindError(FfctError, ValueError):
+    """An unknown base kind, or a base kind the model does not support."""
+
+    def __init__(self, base: object, valid: Iterable[str], reason: str | None = None) -> None:
+        self.base = base
+        self.valid = tuple(valid)
+        msg = reason or f"unknown base kind {base!r}"
+        super().__init__(f"{msg}; valid base kinds are: {_names(self.valid)}")
+
+
+class PlanarModelError(FfctError, ValueError):
+    """A planar base was asked for, but some joints move out of the x-y plane."""
+
+    def __init__(self, joints: Iterable[str]) -> None:
+        self.joints = tuple(joints)
+        super().__init__(
+            "base='planar' needs every joint to act in the x-y plane (revolute about z, "
+            f"prismatic along x or y); these joints do not: {', '.join(self.joints)}"
+        )
+
+
+class NameNotFoundError(FfctError, KeyError):
+    """A frame, joint or arm name that the robot does not have."""
+
+    kind = "name"
+
+    def __init__(self, name: str, valid: Iterable[str], robot: str = "") -> None:
+        self.name = name
+        self.valid = tuple(valid)
+        where = f" in robot '{robot}'" if robot else ""
+        super().__init__(f"{self.kind} '{name}' not found{where}; {self.kind}s are: "
+                         f"{_names(self.valid)}")
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class FrameNotFoundError(NameNotFoundError):
+    """A frame name that the model does not have."""
+
+    kind = "frame"
+
+
+class JointNotFoundError(NameNotFoundError):
+    """A joint name that the model does not have."""
+
+    kind = "joint"
+
+
+class ArmNotFoundError(NameNotFoundError):
+    """An arm name that the robot does not have."""
+
+    kind = "arm"
+
+
+class EndpointError(FfctError, ValueError):
+    """Arms or endpoint frames that cannot be determined or are inconsistent."""
+
+
+class InvalidMassError(FfctError, ValueError):
+    """A non-positive mass or scale factor, or an inertia that is not positive definite."""
+
+
+class ConfigurationError(FfctError, ValueError):
+    """A configuration, velocity or acceleration vector of the wrong size or not finite."""
+
+    def __init__(self, what: str, reason: str) -> None:
+        self.what = what
+        self.reason = reason
+        super().__init__(f"{what}: {reason}")
+
+
+class TaskError(FfctError, ValueError):
+    """A task set that cannot be solved as specified (over-determined, unknown kind...)."""
+
+
+class SingularConfigurationError(FfctError, ArithmeticError):
+    """The matrix a controller must solve is (nearly) singular.
+
+    Attributes:
+        condition_number: Estimated 1-norm condition number of the matrix.
+        limit: The largest condition number the controller accepts.
+    """
+
+    def __init__(self, what: str, condition_number: float, limit: float) -> None:
+        self.condition_number = condition_number
+        self.limit = limit
+        super().__init__(
+            f"{what} is singular or nearly so (condition number {condition_number:.3g} > "
+            f"limit {limit:.3g}); move away from the singular configuration, or construct "
+            "the controller with damping > 0 for damped least squares"
+        )
+
+
+class InfeasibleError(FfctError, ArithmeticError):
+    """A QP with limits has no solution that meets the task exactly."""

@@ -1,0 +1,31 @@
+"""Shared fixtures: catalog robots are loaded once per session (they are immutable)."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+from hypothesis import HealthCheck, settings
+
+import ffct
+
+settings.register_profile("ci", max_examples=25, deadline=None,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("dev", max_examples=25, deadline=None,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile("ci" if os.environ.get("CI") else "dev")
+
+
+@pytest.fixture(scope="session")
+def planar() -> ffct.Robot:
+    return ffct.load("planar-two-arm")
+
+
+@pytest.fixture(scope="session")
+def sc7() -> ffct.Robot:
+    return ffct.load("spacecraft-7dof")
+
+
+@pytest.fixture(scope="session")
+def dual() -> ffct.Robot:
+    return ffct.load("spacecraft-dual-7dof")
