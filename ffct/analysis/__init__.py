@@ -1,0 +1,1 @@
+"""Analyses of the controllers: operation counts, open-loop error, sweeps."""
