@@ -1,8 +1,9 @@
 """The ``ffct`` command.
 
-Subcommands register themselves in :data:`COMMANDS` through :func:`command`; each gets
-an ``argparse`` subparser and returns a process exit code. Every :class:`FfctError`
-is reported as one line on stderr with exit code 2, never as a traceback.
+Each module of :mod:`ffct.commands` registers its subcommands in :data:`COMMANDS`
+through :func:`command` (so adding a command is adding a module); each gets an
+``argparse`` subparser and returns a process exit code. Every :class:`FfctError` is
+reported as one line on stderr with exit code 2, never as a traceback.
 """
 
 from __future__ import annotations
@@ -54,28 +55,6 @@ def robot_from_args(name: str, args: argparse.Namespace) -> Robot:
     return catalog.load(name, base=args.base, endpoints=endpoints, locked_joints=args.lock)
 
 
-def _configure_info(p: argparse.ArgumentParser) -> None:
-    add_robot_arguments(p, nargs="*")
-    p.add_argument("--all", action="store_true", help="every catalog robot")
-
-
-@command("info", "print a summary of robots (base, sizes, masses, arms)", _configure_info)
-def _info(args: argparse.Namespace) -> int:
-    targets = list(args.robot)
-    if args.all or not targets:
-        targets = list(catalog.names()) + [t for t in targets if t not in catalog.CATALOG]
-    for i, name in enumerate(targets):
-        robot = robot_from_args(name, args)
-        if i:
-            print()
-        print(robot.summary())
-        q = catalog.ready_configuration(robot)
-        label = "ready" if robot.name in catalog.CATALOG else "neutral"
-        for arm, p in robot.endpoint_positions(q).items():
-            print(f"  {label} endpoint {arm}: ({p[0]:+.4f}, {p[1]:+.4f}, {p[2]:+.4f}) m")
-    return 0
-
-
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``ffct`` command."""
     _load_subcommands()
@@ -95,7 +74,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _load_subcommands() -> None:
-    """Import the modules whose subcommands register themselves here."""
+    """Import every module of :mod:`ffct.commands`; each registers its subcommands."""
+    import importlib
+    import pkgutil
+
+    import ffct.commands
+
+    for info in sorted(pkgutil.iter_modules(ffct.commands.__path__), key=lambda m: m.name):
+        importlib.import_module(f"ffct.commands.{info.name}")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

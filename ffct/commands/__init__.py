@@ -1,0 +1,1 @@
+"""Subcommands of the ``ffct`` command, one module each (see :mod:`ffct.cli`)."""

@@ -1,0 +1,30 @@
+"""``ffct info``: a readable summary of robots."""
+
+from __future__ import annotations
+
+import argparse
+
+from ffct import catalog
+from ffct.cli import add_robot_arguments, command, robot_from_args
+
+
+def _configure_info(p: argparse.ArgumentParser) -> None:
+    add_robot_arguments(p, nargs="*")
+    p.add_argument("--all", action="store_true", help="every catalog robot")
+
+
+@command("info", "print a summary of robots (base, sizes, masses, arms)", _configure_info)
+def _info(args: argparse.Namespace) -> int:
+    targets = list(args.robot)
+    if args.all or not targets:
+        targets = list(catalog.names()) + [t for t in targets if t not in catalog.CATALOG]
+    for i, name in enumerate(targets):
+        robot = robot_from_args(name, args)
+        if i:
+            print()
+        print(robot.summary())
+        q = catalog.ready_configuration(robot)
+        label = "ready" if robot.name in catalog.CATALOG else "neutral"
+        for arm, p in robot.endpoint_positions(q).items():
+            print(f"  {label} endpoint {arm}: ({p[0]:+.4f}, {p[1]:+.4f}, {p[2]:+.4f}) m")
+    return 0

@@ -1,0 +1,5 @@
+"""Closed-loop simulation: plants (the truth models), the simulator loop, scenarios."""
+
+from ffct.simulation.plant import FreeFloatingPlant, Plant
+
+__all__ = ["FreeFloatingPlant", "Plant"]
