@@ -142,3 +142,11 @@ class SingularConfigurationError(FfctError, ArithmeticError):
 
 class InfeasibleError(FfctError, ArithmeticError):
     """A QP with limits has no solution that meets the task exactly."""
+
+
+class GraspError(FfctError, ValueError):
+    """A grasp that cannot be built or does not hold.
+
+    Bad grasp frames or kinds, grasp points too close together, or a configuration
+    in which the hands are not where the grasp places them.
+    """
