@@ -10,6 +10,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from ffct.controllers.base import Controller, ControlResult, DenseRows, Limits, Posture, TaskState
+from ffct.controllers.cooperative import (
+    COOPERATIVE_CONTROLLERS,
+    CooperativeFullOrderController,
+    CooperativeResult,
+    CooperativeSimplifiedController,
+)
 from ffct.controllers.fixed_base import FixedBaseController
 from ffct.controllers.full_order import FullOrderController
 from ffct.controllers.simplified import (
@@ -49,8 +55,12 @@ def make_controller(name: str, robot: Robot, tasks: Sequence[EndpointTask],
 
 __all__ = [
     "CONTROLLERS",
+    "COOPERATIVE_CONTROLLERS",
     "ControlResult",
     "Controller",
+    "CooperativeFullOrderController",
+    "CooperativeResult",
+    "CooperativeSimplifiedController",
     "DenseRows",
     "FixedBaseController",
     "FullOrderController",

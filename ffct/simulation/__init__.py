@@ -1,5 +1,6 @@
 """Closed-loop simulation: plants (the truth models), the simulator loop, scenarios."""
 
+from ffct.simulation.closed_chain import ClosedChainPlant
 from ffct.simulation.plant import FreeFloatingPlant, Plant
 
-__all__ = ["FreeFloatingPlant", "Plant"]
+__all__ = ["ClosedChainPlant", "FreeFloatingPlant", "Plant"]

@@ -179,7 +179,7 @@ class ClosedChainPlant:
         force[self._act] = tau
         force[: self._nb] = 0.0 if body_wrench is None else body_wrench
         return pin.constraintDynamics(self.model, self.data, q, v, force, self._models,
-                                      self._datas, self._prox).copy()
+                                      self._datas, self._prox)
 
     def response(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray,
                  body_wrench: np.ndarray | None = None) -> ClosedChainResponse:
