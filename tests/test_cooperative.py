@@ -312,6 +312,32 @@ def test_simplified_is_exact_for_a_massive_spinning_body(systems, name, kind, se
     np.testing.assert_allclose(res.qdd[: heavy.body_nv], 0.0)  # Eq. (9)
 
 
+@pytest.mark.parametrize("name,kind", CASES)
+def test_simplified_with_the_true_body_acceleration_is_the_full_order_plan(systems, name, kind):
+    """Eq. (13) with the full-order plan's body acceleration gives the full-order plan.
+
+    The simplified controller's joint accelerations and torques are then the
+    full-order ones (square systems; redundant ones still meet the task).
+    """
+    system = systems[name]
+    rng = np.random.default_rng(12)
+    q, v = closed_state(system, rng)
+    full = CooperativeFullOrderController(system, kind)
+    a_des = random_desired(full, rng)
+    ref = full.compute(q, v, a_des)
+    simple = CooperativeSimplifiedController(system, kind)
+    res = simple.compute(q, v, a_des, body_accel=ref.qdd[: system.body_nv])
+    scale = max(1.0, np.abs(ref.qdd).max())
+    if full.redundant:  # the two resolve redundancy over different columns
+        rows = list(simple.tasks[0].rows)
+        acc = system.object_acceleration(q, v, res.qdd)[rows]
+        np.testing.assert_allclose(acc, a_des, atol=1e-9 * scale)
+        return
+    np.testing.assert_allclose(res.qdd, ref.qdd, atol=1e-9 * scale)
+    np.testing.assert_allclose(res.tau, ref.tau, atol=1e-9 * max(1.0, np.abs(ref.tau).max()))
+    np.testing.assert_allclose(res.body_wrench_residual, 0.0, atol=1e-9 * scale)
+
+
 # ---------------------------------------------------------------- redundancy
 def test_redundancy_is_resolved_with_the_posture(systems, plants):
     """Dual 7-DoF arms, 6D object task, 6D closure: 2 redundant columns."""
@@ -343,6 +369,9 @@ def test_redundancy_is_resolved_with_the_posture(systems, plants):
                      (CooperativeSimplifiedController, ref_simple)):
         res = cls(system, posture=posture).compute(q, v, a_des)
         np.testing.assert_allclose(res.qdd, ref, atol=1e-8 * max(1.0, np.abs(ref).max()))
+        rows = cls(system, posture=posture)._dense_rows(q, v, a_des)  # the dense path
+        for a_rows, b_rows in (rows.hard, rows.task):
+            np.testing.assert_allclose(a_rows @ res.qdd, b_rows, atol=1e-8)
         other = cls(system, posture=Posture(kv=1.0)).compute(q, v, a_des)
         assert np.abs(other.qdd - res.qdd).max() > 1e-3  # the redundancy is real
     full = CooperativeFullOrderController(system, posture=posture).compute(q, v, a_des)

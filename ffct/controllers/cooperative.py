@@ -532,7 +532,11 @@ class CooperativeSimplifiedController(SimplifiedController):
         self._jc = jc
         self._desired[:m] = desired
         qdd = np.zeros(self.nv)
-        self._state[3] = 0.0  # Eq. (9): zero body acceleration
+        if body_accel is None:
+            self._state[3] = 0.0  # Eq. (9): zero body acceleration
+        else:  # Eq. (13): a known body acceleration, a constant for the arms
+            self._state[4: 4 + self.nb] = qdd[: self.nb] = self._body_accel(body_accel)
+            self._state[3] = 1.0
         # Eq. (12) with the closure rows: [J_o; J_c] over the joint columns
         cond = kernels.simplified_block(jac, djac, v, self._desired, self._index, self._start,
                                         self._state, qdd)
@@ -546,7 +550,8 @@ class CooperativeSimplifiedController(SimplifiedController):
             q: System configuration (system.nq,).
             v: System velocity (system.nv,).
             desired_accel: Desired object acceleration on the task rows.
-            **kwargs: None accepted.
+            **kwargs: ``body_accel``: a known body acceleration (body_nv,), Pinocchio's
+                body block of ``qdd``, taken as a constant (Eq. 13); default zero.
         """
         res = super().compute(q, v, desired_accel, **kwargs)
         return _finish(res, self.wrenches, self.data, self._jc, self.system)
