@@ -41,6 +41,7 @@ import pinocchio as pin
 
 from ffct.errors import GraspError, InvalidMassError
 from ffct.robot import Robot, _check_inertia_matrix
+from ffct.tasks import PLANAR_ROWS
 
 LWA = pin.LOCAL_WORLD_ALIGNED
 
@@ -49,9 +50,6 @@ GRASP_KINDS = ("rigid", "point")
 
 #: Mass of the object the paper's robot manipulates cooperatively (Eq. 17) [kg].
 PAPER_OBJECT_MASS = 6.9
-
-#: Rows of a 6D (linear, angular) quantity that a planar robot moves: x, y, theta.
-PLANAR_ROWS = (0, 1, 5)
 
 #: Closest two grasp points may be [m]: the squeeze direction is the line between them.
 MIN_GRASP_SEPARATION = 1e-3
@@ -229,8 +227,8 @@ class Grasp:
                                  f"robot; got {object_pose!r}")
             world_object = pin.SE3(pin.utils.rotate("z", arr[2]), np.r_[arr[:2], 0.0])
         object_world = world_object.inverse()
-        return cls(frames, tuple(object_world * h for h in hands),  # type: ignore[arg-type]
-                   kinds)  # type: ignore[arg-type]
+        placements = (object_world * hands[0], object_world * hands[1])
+        return cls((frames[0], frames[1]), placements, kinds)  # type: ignore[arg-type]
 
 
 class CooperativeSystem:

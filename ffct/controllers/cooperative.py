@@ -63,6 +63,7 @@ _joint_jacobians_dot = pin.computeJointJacobiansTimeVariation
 LOAD_SHARING = ("min-torque", "equal")
 
 _ROW_LABELS = ("x", "y", "z", "rx", "ry", "rz")
+_JIT = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}  # as ffct.kernels
 
 
 @dataclass(frozen=True, slots=True)
@@ -193,13 +194,13 @@ class WrenchDistribution:
         return wrenches, squeeze
 
 
-@njit(**kernels._JIT)
+@njit(**_JIT)
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
                      a[0] * b[1] - a[1] * b[0]])
 
 
-@njit(**kernels._JIT)
+@njit(**_JIT)
 def _moved(wrench: np.ndarray, frm: np.ndarray, to: np.ndarray) -> np.ndarray:
     """The wrench (force, moment about ``frm``) with its moment taken about ``to``."""
     out = wrench.copy()
@@ -207,7 +208,7 @@ def _moved(wrench: np.ndarray, frm: np.ndarray, to: np.ndarray) -> np.ndarray:
     return out
 
 
-@njit(**kernels._JIT)
+@njit(**_JIT)
 def distribute_wrenches(force: np.ndarray, jc: np.ndarray, rows: np.ndarray,
                         act: np.ndarray, pas: np.ndarray, vel: np.ndarray, acc: np.ndarray,
                         inertia: np.ndarray, rot: np.ndarray, joint_pos: np.ndarray,
