@@ -40,6 +40,18 @@ def closed_state(system, rng, spread=0.2, speed=1.0):
     return system.project(q, speed * rng.standard_normal(system.nv))
 
 
+def random_torques(system, rng, scale=1.0):
+    """Torques in system coordinates (the plant's input) and the generalized force.
+
+    The pin joint's entry is random too: the plant must ignore it.
+    """
+    tau = scale * rng.standard_normal(system.assembly.n_joints)
+    force = np.zeros(system.nv)
+    force[system.body_nv:] = tau
+    force[system.passive_v] = 0.0
+    return tau, force
+
+
 def kkt_dynamics(system, q, v, force, kp=0.0, kd=0.0):
     """``M qdd + h = force + J_c^T lambda``, ``J_c qdd = -J_c-dot v - Kp e - Kd e-dot``.
 
@@ -75,9 +87,7 @@ def test_plant_matches_a_hand_built_constrained_dynamics(systems, name, seed):
     plant = ClosedChainPlant(system)
     rng = np.random.default_rng(seed)
     q, v = closed_state(system, rng)
-    tau = 5.0 * rng.standard_normal(system.robot.n_joints)
-    force = np.zeros(system.nv)
-    force[system.actuated_v] = tau
+    tau, force = random_torques(system, rng, 5.0)
     qdd_ref, lam_ref = kkt_dynamics(system, q, v, force)
     out = plant.response(q, v, tau)
     scale = max(1.0, np.abs(qdd_ref).max())
@@ -106,9 +116,7 @@ def test_baumgarte_term_of_a_point_closure(systems, name):
     q, v = closed_state(system, rng)
     q = pin.integrate(system.model, q, 1e-3 * rng.standard_normal(system.nv))  # off by ~1 mm
     assert np.abs(system.closure_error(q)).max() > 1e-5
-    tau = rng.standard_normal(system.robot.n_joints)
-    force = np.zeros(system.nv)
-    force[system.actuated_v] = tau
+    tau, force = random_torques(system, rng)
     qdd_ref, _ = kkt_dynamics(system, q, v, force, kp, kd)
     np.testing.assert_allclose(plant.forward_dynamics(q, v, tau), qdd_ref,
                                atol=1e-9 * max(1.0, np.abs(qdd_ref).max()))
@@ -128,7 +136,7 @@ def test_baumgarte_pulls_a_violated_closure_back(systems, name):
     q = pin.integrate(system.model, q, 1e-3 * rng.standard_normal(system.nv))
     v = np.zeros(system.nv)
     e0 = np.abs(system.closure_error(q)).max()
-    tau = np.zeros(system.robot.n_joints)
+    tau = np.zeros(system.assembly.n_joints)
     dt = 1e-3
     for _ in range(1000):  # 1 s
         v = v + dt * plant.forward_dynamics(q, v, tau)
@@ -143,12 +151,12 @@ def test_constraint_forces_do_no_work(systems, name):
     plant = ClosedChainPlant(system)
     rng = np.random.default_rng(9)
     q, v = closed_state(system, rng)
-    tau = 3.0 * rng.standard_normal(system.robot.n_joints)
+    tau, force = random_torques(system, rng, 3.0)
     qdd = plant.forward_dynamics(q, v, tau)
     h = 1e-5
     plus = plant.energy(pin.integrate(system.model, q, h * v), v + h * qdd)
     minus = plant.energy(pin.integrate(system.model, q, -h * v), v - h * qdd)
-    power = tau @ v[system.actuated_v]
+    power = force @ v  # the motors' power; the pin and the closure do no work
     assert (plus - minus) / (2 * h) == pytest.approx(power, abs=1e-6 * max(1.0, abs(power)))
     assert abs(power) > 1e-2
 
@@ -159,7 +167,7 @@ def test_body_wrench_changes_the_momentum_as_an_external_force(systems, name):
     plant = ClosedChainPlant(system)
     rng = np.random.default_rng(3)
     q, v = closed_state(system, rng)
-    tau = rng.standard_normal(system.robot.n_joints)
+    tau, _ = random_torques(system, rng)
     nb = system.body_nv
     wrench = rng.standard_normal(nb) * 10.0
     qdd = plant.forward_dynamics(q, v, tau, body_wrench=wrench)
@@ -181,7 +189,7 @@ def test_free_motion_keeps_the_grasp_closed_for_10_s(systems, name, speed):
     system = systems[name]
     rng = np.random.default_rng(5)
     q0, v0 = closed_state(system, rng, speed=speed)
-    tau = np.zeros(system.robot.n_joints)
+    tau = np.zeros(system.assembly.n_joints)
     dt = 1e-3
 
     def run(plant):
@@ -211,7 +219,7 @@ def test_object_measurements_match_finite_differences(systems):
     plant = ClosedChainPlant(system)
     rng = np.random.default_rng(7)
     q, v = closed_state(system, rng)
-    qdd = plant.forward_dynamics(q, v, rng.standard_normal(system.robot.n_joints))
+    qdd = plant.forward_dynamics(q, v, random_torques(system, rng)[0])
     h = 1e-6
     q_plus = pin.integrate(system.model, q, h * v)
     v_plus = v + h * qdd
@@ -279,7 +287,11 @@ def test_plant_protocol_and_errors(systems):
         ClosedChainPlant(system, baumgarte=(-1.0, 0.0))
     with pytest.raises(ffct.ConfigurationError, match="expected an ffct.objects.Cooperative"):
         ClosedChainPlant(system.robot)
-    with pytest.raises(ffct.ConfigurationError, match=r"tau: expected shape \(4,\)"):
-        plant.response(system.q_grasp, np.zeros(system.nv), np.zeros(5))
+    assert plant.robot is system.assembly and plant.robot.n_joints == 5  # the pin included
+    with pytest.raises(ffct.ConfigurationError, match=r"tau: expected a finite vector of "
+                                                      r"shape \(5,\)"):
+        plant.response(system.q_grasp, np.zeros(system.nv), np.zeros(4))
     with pytest.raises(ffct.ConfigurationError, match=r"q: expected shape \(9,\)"):
-        plant.response(system.q_grasp[:8], np.zeros(system.nv), np.zeros(4))
+        plant.response(system.q_grasp[:8], np.zeros(system.nv), np.zeros(5))
+    with pytest.raises(ffct.ConfigurationError, match=r"body_wrench: expected shape \(3,\)"):
+        plant.response(system.q_grasp, np.zeros(system.nv), np.zeros(5), np.zeros(6))

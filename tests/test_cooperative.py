@@ -179,7 +179,7 @@ def test_grasp_wrenches_from_the_torques_balance_the_object_inertia(systems, pla
     a_des = random_desired(full, rng)
     res = full.compute(q, v, a_des)
     qdd = plant.forward_dynamics(q, v, res.tau)
-    wrenches, residual = wrenches_from_torques(system, q, v, qdd, res.tau)
+    wrenches, residual = wrenches_from_torques(system, q, v, qdd, res.robot_tau)
     scale = max(1.0, np.abs(wrenches).max())
     assert residual < 1e-9 * max(1.0, np.abs(res.tau).max())  # torques = arms + grasp wrenches
     np.testing.assert_allclose(res.grasp_wrenches, wrenches, atol=1e-8 * scale)
@@ -190,7 +190,7 @@ def test_grasp_wrenches_from_the_torques_balance_the_object_inertia(systems, pla
     simple = CooperativeSimplifiedController(system, kind)
     res = simple.compute(q, v, a_des)
     out = plant.response(q, v, res.tau)
-    wrenches, residual = wrenches_from_torques(system, q, v, out.qdd, res.tau)
+    wrenches, residual = wrenches_from_torques(system, q, v, out.qdd, res.robot_tau)
     assert residual < 1e-9 * max(1.0, np.abs(res.tau).max())
     np.testing.assert_allclose(out.grasp_wrenches, wrenches, atol=1e-8 * scale)
     assert wrench_balance_error(system, q, v, out.qdd, wrenches) < 1e-8 * scale
@@ -424,12 +424,15 @@ def test_result_layout(systems):
     system = systems["planar"]
     res = CooperativeSimplifiedController(system).compute(system.q_grasp, np.zeros(system.nv),
                                                          np.array([0.1, 0.0, 0.2]))
-    assert res.tau.shape == (system.robot.n_joints,)
+    nb = system.body_nv
+    assert res.tau.shape == (system.nv - nb,) == (system.assembly.n_joints,)  # the plant's
+    assert res.robot_tau.shape == (system.robot.n_joints,)
+    assert res.tau[system.passive_v - nb] == pytest.approx(0.0, abs=1e-12)  # the free pin
+    np.testing.assert_array_equal(res.tau[system.robot_v[nb:] - nb], res.robot_tau)
     assert res.qdd.shape == res.generalized_force.shape == (system.nv,)
-    assert res.generalized_force[system.passive_v] == pytest.approx(0.0, abs=1e-12)
     assert res.grasp_wrenches.shape == (2, 6)
-    assert np.all(res.applied_force()[: system.body_nv] == 0.0)
-    np.testing.assert_array_equal(res.applied_force()[system.actuated_v], res.tau)
+    assert np.all(res.applied_force()[:nb] == 0.0)
+    np.testing.assert_array_equal(res.applied_force()[nb:], res.tau)
 
 
 def test_bad_objects_and_grasps_raise_clear_errors(systems):

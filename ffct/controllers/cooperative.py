@@ -81,7 +81,11 @@ class CooperativeResult(ControlResult):
             grasp point, world axes (planar robots: x, y, theta rows only).
         squeeze: Internal force compressing the object along the line between the
             grasp points [N] (negative: tension).
-        actuated: v indices of the robot's joint torques in ``generalized_force``.
+        actuated: v indices of the robot's own joints in ``generalized_force``.
+
+    ``tau`` is in system coordinates, ``(nv - body_nv,)`` like the plant's torque
+    input, with a zero for the object's pin joint (two point grasps);
+    :attr:`robot_tau` drops that zero.
     """
 
     grasp_wrenches: np.ndarray
@@ -89,8 +93,8 @@ class CooperativeResult(ControlResult):
     actuated: slice | np.ndarray
 
     @property
-    def tau(self) -> np.ndarray:
-        """Joint torques to apply [N m or N], (robot.n_joints,), in the robot's v order."""
+    def robot_tau(self) -> np.ndarray:
+        """Torques of the robot's own joints [N m or N], (robot.n_joints,), its v order."""
         return self.generalized_force[self.actuated]
 
 

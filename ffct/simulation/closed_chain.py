@@ -19,16 +19,20 @@ Use in a simulator::
     plant = ClosedChainPlant(system)                # Baumgarte tuned for dt = 1 ms
     q, v = system.q_grasp.copy(), np.zeros(system.nv)          # system coordinates
     for k in range(steps):
-        qdd = plant.forward_dynamics(q, v, tau)     # tau: (robot.n_joints,)
+        qdd = plant.forward_dynamics(q, v, tau)     # tau: (plant.robot.n_joints,)
         v = v + dt * qdd
         q = pin.integrate(plant.model, q, dt * v)   # the system's model, not the robot's
     pose = plant.object_pose(q)                      # pin.SE3, world from object
     twist = plant.object_velocity(q, v)              # (6,) linear, angular; world axes
     accel = plant.object_acceleration(q, v, qdd)     # (6,) classical, world axes
 
-For two point grasps on a planar robot the state has one more coordinate than the
-robot's (the object's pin joint, last for the catalog robot): size the state with
-``plant.nq`` and ``plant.nv``.
+``plant.robot`` is the system as a :class:`~ffct.robot.Robot` (``system.assembly``):
+a simulator written for :class:`~ffct.simulation.plant.FreeFloatingPlant` (check the
+state, integrate, log frames with ``plant.robot``) runs unchanged. For two point grasps
+on a planar robot the system has one coordinate more than the robot (the object's pin
+joint, last for the catalog robot): the state is ``(plant.nq,)``, ``(plant.nv,)`` and
+the torques ``(plant.robot.n_joints,)``, whose pin entry is ignored (the pin is
+unactuated; the cooperative controllers put a zero there).
 """
 
 from __future__ import annotations
@@ -96,8 +100,9 @@ class ClosedChainPlant:
     """Truth model of a robot holding an object: constrained forward dynamics.
 
     Implements :class:`ffct.simulation.plant.Plant`. The state is in system
-    coordinates (``plant.nq``, ``plant.nv``); torques are the robot's
-    (``robot.n_joints``, in its v order); the pin joint of two point grasps is free.
+    coordinates (``plant.nq``, ``plant.nv``), the torques too (``plant.robot.n_joints
+    = nv - body_nv``); the pin joint of two point grasps is free, its torque entry
+    ignored.
 
     Args:
         system: Robot + object + grasp (the true masses).
@@ -109,7 +114,7 @@ class ClosedChainPlant:
         max_iter: Its iteration limit.
 
     Attributes:
-        robot: The robot (without the object).
+        robot: The system as a robot (``system.assembly``: robot + object + pin).
         system: The cooperative system.
         model: Pinocchio model of robot + object (integrate the state with it).
         data: Its data.
@@ -126,7 +131,7 @@ class ClosedChainPlant:
             raise ConfigurationError("baumgarte", f"gains must be finite and >= 0, got "
                                      f"{baumgarte!r}")
         self.system = system
-        self.robot = system.robot
+        self.robot = system.assembly
         self.model = system.model
         self.data = system.model.createData()
         self.baumgarte = (kp, kd)
@@ -146,7 +151,8 @@ class ClosedChainPlant:
         self._prox = pin.ProximalSettings(accuracy, mu, max_iter)
         self._force = np.zeros(model.nv)
         self._nb = system.body_nv
-        self._act = system.actuated_v
+        self._passive = system.passive_v
+        self._free_pin = bool(system.passive_v.size)
         self._rows = list(system.closure_rows)
         self._out_of_plane = [2, 3, 4] if system.planar else []
         self._kin = model.createData()
@@ -171,13 +177,17 @@ class ClosedChainPlant:
         Args:
             q: System configuration (nq,).
             v: System velocity (nv,).
-            tau: Joint torques (robot.n_joints,) [N m or N].
+            tau: Joint torques (plant.robot.n_joints,) [N m or N], system v order;
+                the pin joint's entry is ignored.
             body_wrench: External wrench on the body (thrusters), body frame, linear
                 then angular: (6,) for a free-flyer, (3,) (fx, fy, mz) planar.
         """
         force = self._force
-        force[self._act] = tau
+        force[self._nb:] = tau
+        if self._free_pin:
+            force[self._passive] = 0.0
         force[: self._nb] = 0.0 if body_wrench is None else body_wrench
+        # returns a new array (Pinocchio copies data.ddq out)
         return pin.constraintDynamics(self.model, self.data, q, v, force, self._models,
                                       self._datas, self._prox)
 
@@ -188,7 +198,7 @@ class ClosedChainPlant:
         Args:
             q: System configuration (nq,).
             v: System velocity (nv,).
-            tau: Joint torques (robot.n_joints,).
+            tau: Joint torques (plant.robot.n_joints,).
             body_wrench: Optional body wrench, as for :meth:`forward_dynamics`.
 
         Raises:
@@ -197,9 +207,15 @@ class ClosedChainPlant:
         q = self.system.check_q(q)
         v = self.system.check_v(v)
         tau = np.asarray(tau, dtype=float)
-        if tau.shape != (self.robot.n_joints,):
-            raise ConfigurationError("tau", f"expected shape ({self.robot.n_joints},), got "
-                                     f"{tau.shape}")
+        if tau.shape != (self.robot.n_joints,) or not np.all(np.isfinite(tau)):
+            raise ConfigurationError("tau", f"expected a finite vector of shape "
+                                     f"({self.robot.n_joints},) (system joints, the pin "
+                                     f"included), got shape {tau.shape}")
+        if body_wrench is not None:
+            body_wrench = np.asarray(body_wrench, dtype=float)
+            if body_wrench.shape != (self._nb,):
+                raise ConfigurationError("body_wrench", f"expected shape ({self._nb},), got "
+                                         f"{body_wrench.shape}")
         qdd = self.forward_dynamics(q, v, tau, body_wrench)
         closure = np.array(self.data.lambda_c, dtype=float)[self._rows]
         system, kin = self.system, self._kin
