@@ -142,3 +142,48 @@ class SingularConfigurationError(FfctError, ArithmeticError):
 
 class InfeasibleError(FfctError, ArithmeticError):
     """A QP with limits has no solution that meets the task exactly."""
+
+
+class AnalysisError(FfctError, ValueError):
+    """An open-loop analysis, sweep or report that cannot be carried out as asked."""
+
+
+class NotAffineError(AnalysisError):
+    """The desired-to-actual acceleration map is not affine, so T and f_NL do not exist.
+
+    Attributes:
+        controller: Name of the controller.
+        residual: Mismatch at the check point [m/s^2].
+        tolerance: The accepted mismatch [m/s^2].
+    """
+
+    def __init__(self, controller: str, residual: float, tolerance: float) -> None:
+        self.controller = controller
+        self.residual = residual
+        self.tolerance = tolerance
+        super().__init__(
+            f"the {controller} controller's open-loop map is not affine in a_des (mismatch "
+            f"{residual:.3g} > {tolerance:.3g} at the check point); T and f_NL (Eq. 14) exist "
+            "only for controllers without limits, or with limits that are inactive")
+
+
+class ClosedFormUnavailableError(AnalysisError):
+    """No closed-form T for this controller; the forward-dynamics method still applies."""
+
+    def __init__(self, controller: str, reason: str) -> None:
+        self.controller = controller
+        self.reason = reason
+        super().__init__(f"no closed-form T for the {controller} controller: {reason}")
+
+
+class SweepFileError(AnalysisError, OSError):
+    """A sweep CSV file that is missing or not in the format ffct writes."""
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(f"cannot read sweep file '{path}': {reason}")
+
+
+class ExecutorError(FfctError, ValueError):
+    """An executor specification that cannot be used (bad jobs, missing Dask)."""
