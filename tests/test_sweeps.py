@@ -254,3 +254,16 @@ def test_perturbed_robot_scales_each_joint(planar):
     assert p.link_masses()["right_shoulder"] == pytest.approx(0.96)
     with pytest.raises(InvalidMassError, match="need 5 positive factors"):
         perturbed_robot(planar, [1.0])
+
+
+def test_sweep_command_writes_csv_and_plots(tmp_path, capsys):
+    from ffct.cli import main
+
+    assert main(["sweep", "planar-two-arm", "--points", "5", "--out", str(tmp_path)]) == 0
+    back = SweepResult.from_csv(tmp_path / "planar-two-arm_body.csv")
+    assert len(back) == 5 and back.parameter == "body"
+    assert (tmp_path / "planar-two-arm_body_right_tip.png").is_file()
+    assert "<= 3% for factors" in capsys.readouterr().out
+    assert main(["sweep", "planar-two-arm", "--parameter", "payload", "--payload",
+                 "right_tip=heavy", "--out", str(tmp_path)]) == 2
+    assert "--payload expects FRAME=KG" in capsys.readouterr().err
