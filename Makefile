@@ -4,7 +4,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.ffct-installed
-EXTRAS ?= test,plot,dev
+EXTRAS ?= test,plot,dev,dask
 OUT    ?= reproduction
 
 .PHONY: run test lint bench clean venv
@@ -18,7 +18,7 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 run: $(STAMP)
-	$(BIN)/ffct info --all
+	$(BIN)/ffct reproduce --out $(OUT)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
