@@ -790,7 +790,7 @@ def _opcounts(ctx: ReportContext) -> SectionOutput:
     for r in rows:
         if r.paper is not None and "Schur" not in r.case:
             ctx.claim(f"operations: {r.case}", str(r.paper), str(r.paper_convention),
-                      "matches" if r.matches else "differs (paper's arithmetic slip)")
+                      "matches" if r.matches else "differs (most likely a slip in the paper)")
     inertial = costs["inertial"]
     ctx.claim("body velocity terms: 47 extra of 265 operations", "47 / 265",
               f"{inertial.delta.total} / {inertial.with_velocity.ops.total} (our algorithm)",

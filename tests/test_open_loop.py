@@ -306,3 +306,14 @@ def test_closed_loop_prediction_rejects_non_square():
     err = OpenLoopError(np.eye(2)[:1], np.zeros(1), ("a.x",), ("a.x", "a.y"), "test")
     with pytest.raises(ConfigurationError, match="need the desired rows measured"):
         closed_loop_prediction(err)
+
+
+def test_row_labels_of_tasks_that_are_not_endpoint_tasks():
+    from types import SimpleNamespace
+
+    from ffct.analysis.open_loop import row_labels
+
+    obj = SimpleNamespace(label="object", dim=3)
+    tip = EndpointTask("left_tip", "xy").bind(ffct.load("planar-two-arm"))
+    assert row_labels([tip, obj]) == ("left_tip.x", "left_tip.y", "object.0", "object.1",
+                                      "object.2")

@@ -91,8 +91,21 @@ _AXIS = ("x", "y", "z", "rx", "ry", "rz")
 
 
 def row_labels(tasks: Sequence[BoundEndpointTask]) -> tuple[str, ...]:
-    """One label per stacked task row, ``frame.axis`` (``right_tip.x``, ``tool.rz``)."""
-    return tuple(f"{t.task.frame}.{_AXIS[r]}" for t in tasks for r in t.rows)
+    """One label per stacked task row, ``frame.axis`` (``right_tip.x``, ``tool.rz``).
+
+    Tasks that are not endpoint tasks (an object task) are labelled from their
+    ``label`` and row index, ``label.0``, ``label.1``, ...
+    """
+    out: list[str] = []
+    for i, t in enumerate(tasks):
+        frame = getattr(getattr(t, "task", None), "frame", None)
+        rows = getattr(t, "rows", None)
+        if frame is not None and rows is not None:
+            out += [f"{frame}.{_AXIS[r]}" for r in rows]
+        else:
+            name = getattr(t, "label", f"task{i}")
+            out += [f"{name}.{k}" for k in range(int(t.dim))]
+    return tuple(out)
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -236,7 +249,12 @@ def open_loop_error(
     desired acceleration ``a``, the controller's torques go through
     ``plant.forward_dynamics`` (no body force) and ``measure`` reads the result.
     ``f_NL = a(0)``, ``T[:, j] = a(e_j) - a(0)``; one more step at a generic ``a``
-    checks that the map is affine.
+    checks that the map is affine. For a task that is not an endpoint task, pass the
+    quantity to measure, e.g. a grasped object's acceleration on a closed-chain plant::
+
+        err = open_loop_error(controller, closed_chain_plant, q, v,
+                              measure=object_acceleration,  # (q, v, qdd) -> (3,)
+                              labels=["object.x", "object.y", "object.rz"])
 
     Args:
         controller: Any controller (its own model: ``controller.robot``).
