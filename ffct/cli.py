@@ -99,4 +99,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # run through the importable module, where ffct.commands register their subcommands
+    from ffct.cli import main as _main
+
+    sys.exit(_main())

@@ -91,7 +91,12 @@ def test_a_registered_section_replaces_a_slot_and_pending_slots_say_who_provides
     report._load_sections()
     monkeypatch.setitem(report.SECTIONS, "simulation", report.SECTIONS["simulation"])
     res = report.generate_report(tmp_path, fast=True, only=["simulation"], log=lambda m: None)
-    assert "will come from `ffct.simulation.scenarios`" in res.path.read_text()
+    assert "The endpoint experiment (Figs. 5-7)" in res.path.read_text()  # the module's hook
+    report.delegated_section("later", "Later", 99, ("ffct.not_yet_written",),
+                             "will come from `ffct.not_yet_written`")
+    res = report.generate_report(tmp_path, fast=True, only=["later"], log=lambda m: None)
+    assert "will come from `ffct.not_yet_written`" in res.path.read_text()
+    del report.SECTIONS["later"]
 
     @report.section("simulation", "Closed-loop simulation", 80)
     def _sim(ctx):

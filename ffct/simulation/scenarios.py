@@ -290,3 +290,124 @@ def compare_model_errors(name: str = "endpoint", robot: str = "planar-two-arm",
     mass = deviation("full-mass-error", "full")
     return ModelErrorComparison(runs["full"].metrics.worst(), runs["simplified"].metrics.worst(),
                                 simp, mass, mass_error, simp < mass, runs)
+
+
+def report_section(ctx: object) -> object:
+    """The closed-loop simulation section of ``ffct reproduce`` (Figs. 5-7).
+
+    Runs the endpoint experiment on the Table 1 robot with exact models, with a 1%
+    mass error, and with the paper's imperfections (sensing and springs), and in full
+    mode the 3D analogue and the control-rate study; writes Figs. 5-7 and records the
+    paper's closed-loop claims. The cooperative experiment (Figs. 8-10) adds its
+    rows when its scenario is registered.
+    """
+    from ffct.report import SectionOutput, fmt, table
+    from ffct.simulation import plots
+    from ffct.simulation.imperfections import combine
+
+    duration = 4.0 if ctx.fast else 10.0  # type: ignore[attr-defined]
+    robot = "planar-two-arm"
+    ctx.log(f"  simulating the endpoint experiment ({duration:g} s runs)")  # type: ignore
+    cmp = compare_model_errors("endpoint", robot, duration)
+    paper_imp = combine("paper")
+    noisy = {c: run_scenario("endpoint", robot, c, duration, paper_imp)
+             for c in ("full", "simplified")}
+    moving = "right endpoint (circle)"
+    files = [plots.plot_snapshots(cmp.runs["simplified"].log,
+                                  cmp.runs["simplified"].setup.plant.robot,
+                                  ctx.path("fig5_endpoint_snapshots.png")),  # type: ignore
+             plots.plot_tracking(noisy["simplified"].log,
+                                 ctx.path("fig6_endpoint_tracking.png")),  # type: ignore
+             plots.plot_error_comparison({"full-order": noisy["full"].log,
+                                          "simplified": noisy["simplified"].log},
+                                         ctx.path("fig7_endpoint_errors.png")),  # type: ignore
+             plots.plot_error_comparison({"full-order": cmp.runs["full"].log,
+                                          "simplified": cmp.runs["simplified"].log},
+                                         ctx.path("fig7_endpoint_errors_exact.png"))]  # type: ignore
+    rows = []
+    named = {"full-order, exact model": cmp.runs["full"],
+             "simplified, exact model": cmp.runs["simplified"],
+             "full-order, +1% masses": cmp.runs["full-mass-error"],
+             "full-order, sensing + springs": noisy["full"],
+             "simplified, sensing + springs": noisy["simplified"]}
+    for name, run in named.items():
+        axes = run.metrics.position[moving]
+        rows.append([name, *(fmt(1e3 * axes[a].max, 4) for a in "xy"),
+                     *(fmt(1e3 * axes[a].peak_to_peak, 4) for a in "xy")])
+    p2p = {c: [noisy[c].metrics.position[moving][a].peak_to_peak for a in "xy"]
+           for c in noisy}
+    alike = max(abs(p2p["full"][i] - p2p["simplified"][i]) / max(p2p["full"][i], 1e-12)
+                for i in range(2))
+    ctx.claim("simplified closed-loop error below a 1% mass error's (abstract, "  # type: ignore
+              "conclusions)", "less than 1% mass uncertainty",
+              f"{fmt(1e3 * cmp.simplification_effect, 4)} mm vs "
+              f"{fmt(1e3 * cmp.mass_error_effect, 4)} mm",
+              "holds" if cmp.holds else "does not hold")
+    ctx.claim("full-order and simplified indistinguishable, errors ~5 mm p-p from springs "  # type: ignore
+              "and sensing (Fig. 7)", "about 5 mm peak to peak, identical",
+              f"p-p x {fmt(1e3 * p2p['full'][0], 3)} / {fmt(1e3 * p2p['simplified'][0], 3)} mm,"
+              f" y {fmt(1e3 * p2p['full'][1], 3)} / {fmt(1e3 * p2p['simplified'][1], 3)} mm",
+              "holds" if alike < 0.05 and 1e-3 < max(p2p["full"]) < 2e-2 else "differs")
+    text = [
+        "The endpoint experiment (Figs. 5-7) on the Table 1 robot: the left endpoint holds "
+        f"its start point, the right one follows a circle of radius {CIRCLE_RADIUS:g} m and "
+        f"period {CIRCLE_PERIOD:g} s in inertial space (spun up over {CIRCLE_RAMP:g} s); PD "
+        "Kp = 100, Kv = 22 at 60 Hz with a zero-order hold; the plant is Pinocchio's forward "
+        "dynamics integrated by a 4th-order Lie-group Runge-Kutta method at 1 kHz. "
+        f"Runs of {duration:g} s; errors after {fmt(cmp.runs['full'].metrics.settle, 2)} s, "
+        "of the circling endpoint [mm]:",
+        "",
+        table(["run", "max x", "max y", "p-p x", "p-p y"], rows),
+        "",
+        f"- **The paper's claim, quantified.** Neglecting body acceleration moves the error "
+        f"trajectory by at most {fmt(1e3 * cmp.simplification_effect, 4)} mm; a model whose "
+        f"masses are all 1% too large moves it by {fmt(1e3 * cmp.mass_error_effect, 4)} mm. "
+        f"The simplification is {'smaller' if cmp.holds else 'NOT smaller'}, as the paper "
+        "says.",
+        "- **With the paper's imperfections** (body position sensed on a 4 mm x 10 mm grid, "
+        f"joint springs {paper_imp.spring:g} N m/rad and friction), both controllers show "
+        f"millimetre errors, peak to peak {fmt(1e3 * p2p['full'][0], 3)} mm (x) and "
+        f"{fmt(1e3 * p2p['full'][1], 3)} mm (y) for the full-order controller and "
+        f"{fmt(1e3 * p2p['simplified'][0], 3)} / {fmt(1e3 * p2p['simplified'][1], 3)} mm for "
+        "the simplified one (the paper: about 5 mm, indistinguishable). Our spring and "
+        "sensing magnitudes are plausible guesses, not the lab's, so only the order of "
+        "magnitude and the sameness compare.",
+        "- Figures: `fig5_endpoint_snapshots.png` (the robot from above), "
+        "`fig6_endpoint_tracking.png` (commanded dotted, actual solid, body path), "
+        "`fig7_endpoint_errors.png` (errors side by side, with imperfections) and "
+        "`fig7_endpoint_errors_exact.png` (exact models).",
+    ]
+    if not ctx.fast:  # type: ignore[attr-defined]
+        ctx.log("  control-rate study and the 3D analogue")  # type: ignore[attr-defined]
+        rates = []
+        for rate in (60.0, 240.0, 1000.0):
+            s = SimulationSettings(duration, 1000.0, rate)
+            rates.append([f"{rate:g} Hz", *(fmt(1e3 * run_scenario(
+                "endpoint", robot, c, duration, settings=s).metrics.worst(), 4)
+                for c in ("full", "simplified"))])
+        dual = compare_model_errors("endpoint", "spacecraft-dual-7dof", duration)
+        text += [
+            "",
+            "The exact full-order error is the zero-order hold's: it falls in proportion to "
+            "the hold period, while the simplified controller keeps a floor, the cost of "
+            "neglecting body acceleration (largest error of any monitored frame [mm]):",
+            "",
+            table(["control rate", "full-order", "simplified"], rates),
+            "",
+            "3D analogue, `spacecraft-dual-7dof` (6D pose tasks, circle in a vertical "
+            f"plane): full-order {fmt(1e3 * dual.full_error, 4)} mm, simplified "
+            f"{fmt(1e3 * dual.simplified_error, 4)} mm; simplification effect "
+            f"{fmt(1e3 * dual.simplification_effect, 4)} mm against "
+            f"{fmt(1e3 * dual.mass_error_effect, 4)} mm for a 1% mass error "
+            f"({'holds' if dual.holds else 'does not hold'}).",
+        ]
+        ctx.claim("simplification below a 1% mass error, 3D two-arm robot (our "  # type: ignore
+                  "extension)", "(not in the paper)",
+                  f"{fmt(1e3 * dual.simplification_effect, 4)} mm vs "
+                  f"{fmt(1e3 * dual.mass_error_effect, 4)} mm",
+                  "holds" if dual.holds else "does not hold")
+    _load_optional()
+    coop = SCENARIOS.get("cooperative")
+    if coop is not None and hasattr(coop, "report_rows"):
+        text += ["", *coop.report_rows(ctx)]  # type: ignore[attr-defined]
+    return SectionOutput("\n".join(text), tuple(files))
