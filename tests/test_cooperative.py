@@ -26,6 +26,7 @@ from ffct.objects import (
     paper_cooperative_system,
 )
 from ffct.simulation.closed_chain import ClosedChainPlant
+from ffct.simulation.simulator import Monitor, SimulationSettings, Simulator
 
 LWA = pin.LOCAL_WORLD_ALIGNED
 seeds = st.integers(min_value=0, max_value=2**32 - 1)
@@ -417,6 +418,40 @@ def test_closure_holds_over_a_10_s_closed_loop_run(systems, name, radius):
     assert np.linalg.norm(plant.object_pose(q).translation - start.position) > radius / 10
     # momentum is conserved, up to the integration error of the semi-implicit Euler step
     np.testing.assert_allclose(plant.momentum(q, v), h0, atol=1e-4 * system.assembly.total_mass)
+
+
+def test_the_simulator_runs_the_closed_chain_plant(systems):
+    """The closed-loop simulator (RKMK4, 1 kHz, 60 Hz zero-order hold) on this plant."""
+    system = systems["planar"]
+    plant = ClosedChainPlant(system)
+    ctrl = CooperativeSimplifiedController(system)
+    q, v = system.q_grasp, np.zeros(system.nv)
+    start = ctrl.task_state(q, v)[0]
+    reference = Circle(start.position - np.array([0.05, 0.0, 0.0]), 0.05, period=4.0,
+                       ramp=1.0, rotation=start.rotation)
+    sim = Simulator(plant, Tracker(ctrl, [reference]).step,
+                    [Monitor("object", system.object_frame, reference)])
+    log = sim.run(q, v, SimulationSettings(duration=10.0))
+    assert log.q.shape[1] == system.nq
+    assert max(np.abs(system.closure_error(x)).max() for x in log.q) < 1e-6
+    assert np.abs(log.position_error[2 * 60:]).max() < 1e-3  # after the ramp [m]
+    np.testing.assert_allclose(log.momentum, np.zeros_like(log.momentum), atol=1e-8)
+
+
+def test_report_section_puts_our_t_beside_eq_17(tmp_path):
+    from ffct import report
+
+    res = report.generate_report(tmp_path, fast=True, only=["cooperative"], log=lambda m: None)
+    text = res.path.read_text().split("## Cooperative T beside Eq. (17)", 1)[1]
+    text = text.split("\n## ", 1)[0]
+    system = paper_cooperative_system()
+    t = object_open_loop(CooperativeSimplifiedController(system), ClosedChainPlant(system),
+                         system.q_grasp, np.zeros(system.nv)).t
+    assert "[[1.0005, 0.0054], [0.0015, 1.0007]]" in text  # Eq. (17), quoted
+    assert f"[[{t[0, 0]:.4f}, " in text and f"{t[1, 1]:.4f}]]" in text  # ours, computed
+    assert (tmp_path / "cooperative_t.csv").read_text().startswith("parameter,factor,T_xx")
+    claims = [c for c in res.claims if c.section == "cooperative"]
+    assert len(claims) == 3 and claims[0].verdict == "holds" and claims[1].verdict == "holds"
 
 
 # ---------------------------------------------------------------- results and errors
