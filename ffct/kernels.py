@@ -23,6 +23,7 @@ import numpy as np
 from numba import njit
 
 _JIT = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
+_NO_PIVOTS = np.empty(0, np.int64)  # the symmetric estimator reads no pivots
 
 # ---------------------------------------------------------------- dense LU
 
@@ -51,7 +52,12 @@ def norm1(a: np.ndarray) -> float:
 
 @njit(**_JIT)
 def lu_factor(a: np.ndarray, piv: np.ndarray) -> bool:
-    """LU with partial pivoting in place (``P a = L U``); False if a pivot is zero."""
+    """LU with partial pivoting in place (``P a = L U``); False if a pivot is zero.
+
+    The diagonal of ``a`` ends up holding the *reciprocals* of U's pivots: the
+    solves then multiply instead of divide (a division's latency is several times a
+    multiply's, and the condition estimate runs several solves per step).
+    """
     n = a.shape[0]
     for k in range(n):
         p = k
@@ -69,6 +75,7 @@ def lu_factor(a: np.ndarray, piv: np.ndarray) -> bool:
                 a[k, j] = a[p, j]
                 a[p, j] = t
         inv = 1.0 / a[k, k]
+        a[k, k] = inv
         for i in range(k + 1, n):
             f = a[i, k] * inv
             a[i, k] = f
@@ -97,7 +104,7 @@ def lu_solve(a: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
         s = b[i]
         for j in range(i + 1, n):
             s -= a[i, j] * b[j]
-        b[i] = s / a[i, i]
+        b[i] = s * a[i, i]  # reciprocal pivot
 
 
 @njit(**_JIT)
@@ -108,7 +115,7 @@ def lu_solve_transposed(a: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
         s = b[i]
         for j in range(i):
             s -= a[j, i] * b[j]
-        b[i] = s / a[i, i]
+        b[i] = s * a[i, i]  # reciprocal pivot
     for i in range(n - 1, -1, -1):  # L^T u = w
         s = b[i]
         for j in range(i + 1, n):
@@ -135,14 +142,19 @@ def lu_solve_columns(a: np.ndarray, piv: np.ndarray, b: np.ndarray) -> None:
 
 
 @njit(**_JIT)
-def _inverse_norm1_estimate(a: np.ndarray, piv: np.ndarray, symmetric: bool) -> float:
+def _inverse_norm1_estimate(a: np.ndarray, piv: np.ndarray, symmetric: bool,
+                            work: np.ndarray) -> float:
     """Estimate ``|A^-1|_1`` from factors (Hager 1984, Higham 1988; LAPACK xLACON).
 
-    ``symmetric`` means ``a`` holds a Cholesky factor (``A^-T = A^-1``).
+    ``symmetric`` means ``a`` holds a Cholesky factor (``A^-T = A^-1``; ``piv`` is
+    then unused). ``work`` holds at least ``2 n`` floats.
     """
     n = a.shape[0]
-    x = np.full(n, 1.0 / n)
-    y = np.empty(n)
+    x = work[:n]
+    y = work[n: 2 * n]
+    inv_n = 1.0 / n
+    for i in range(n):
+        x[i] = inv_n
     est = 0.0
     last_j = -1
     for it in range(5):
@@ -174,8 +186,9 @@ def _inverse_norm1_estimate(a: np.ndarray, piv: np.ndarray, symmetric: bool) -> 
             x[i] = 0.0
         x[j] = 1.0
     # Higham's alternative vector guards against the estimator's rare failures
+    step = 1.0 / max(n - 1, 1)
     for i in range(n):
-        y[i] = (1.0 if i % 2 == 0 else -1.0) * (1.0 + i / max(n - 1, 1))
+        y[i] = (1.0 if i % 2 == 0 else -1.0) * (1.0 + i * step)
     if symmetric:
         chol_solve(a, y)
     else:
@@ -188,9 +201,12 @@ def _inverse_norm1_estimate(a: np.ndarray, piv: np.ndarray, symmetric: bool) -> 
 
 
 @njit(**_JIT)
-def lu_condition(a: np.ndarray, piv: np.ndarray, anorm: float) -> float:
-    """1-norm condition estimate of A from its LU factors and ``|A|_1``."""
-    return anorm * _inverse_norm1_estimate(a, piv, False)
+def lu_condition(a: np.ndarray, piv: np.ndarray, anorm: float, work: np.ndarray) -> float:
+    """1-norm condition estimate of A from its LU factors and ``|A|_1``.
+
+    ``work`` holds at least ``2 n`` floats.
+    """
+    return anorm * _inverse_norm1_estimate(a, piv, False, work)
 
 
 # ---------------------------------------------------------------- Cholesky
@@ -198,7 +214,10 @@ def lu_condition(a: np.ndarray, piv: np.ndarray, anorm: float) -> float:
 
 @njit(**_JIT)
 def chol_factor(g: np.ndarray) -> bool:
-    """Cholesky ``G = L L^T`` in place (lower triangle); False if not positive definite."""
+    """Cholesky ``G = L L^T`` in place (lower triangle); False if not positive definite.
+
+    As in :func:`lu_factor`, the diagonal holds the reciprocals of L's diagonal.
+    """
     m = g.shape[0]
     for j in range(m):
         s = g[j, j]
@@ -206,13 +225,13 @@ def chol_factor(g: np.ndarray) -> bool:
             s -= g[j, k] * g[j, k]
         if not s > 0.0:
             return False
-        d = math.sqrt(s)
-        g[j, j] = d
+        inv = 1.0 / math.sqrt(s)
+        g[j, j] = inv
         for i in range(j + 1, m):
             s2 = g[i, j]
             for k in range(j):
                 s2 -= g[i, k] * g[j, k]
-            g[i, j] = s2 / d
+            g[i, j] = s2 * inv
     return True
 
 
@@ -224,38 +243,56 @@ def chol_solve(g: np.ndarray, b: np.ndarray) -> None:
         s = b[i]
         for k in range(i):
             s -= g[i, k] * b[k]
-        b[i] = s / g[i, i]
+        b[i] = s * g[i, i]  # reciprocal diagonal
     for i in range(m - 1, -1, -1):
         s = b[i]
         for k in range(i + 1, m):
             s -= g[k, i] * b[k]
-        b[i] = s / g[i, i]
+        b[i] = s * g[i, i]  # reciprocal diagonal
 
 
 # ---------------------------------------------------------------- solves
 
 
 @njit(**_JIT)
-def solve_square(a: np.ndarray, b: np.ndarray, piv: np.ndarray) -> float:
-    """Solve ``a x = b`` in place (a becomes its LU, b becomes x); returns cond_1(a)."""
+def solve_square_work(a: np.ndarray, b: np.ndarray, piv: np.ndarray,
+                      work: np.ndarray) -> float:
+    """Solve ``a x = b`` in place (a becomes its LU, b becomes x); returns cond_1(a).
+
+    ``piv`` holds at least n integers and ``work`` at least ``2 n`` floats: the hot
+    path passes slices of buffers its controller owns, so nothing is allocated.
+    """
     anorm = norm1(a)
     if anorm != anorm:
         return np.nan
     if not lu_factor(a, piv):
         return np.inf
-    cond = lu_condition(a, piv, anorm)
+    cond = lu_condition(a, piv, anorm, work)
     lu_solve(a, piv, b)
     return _finite_or_nan(b, cond)
 
 
 @njit(**_JIT)
+def solve_square(a: np.ndarray, b: np.ndarray, piv: np.ndarray) -> float:
+    """:func:`solve_square_work` with its own work buffer."""
+    return solve_square_work(a, b, piv, np.empty(2 * a.shape[0]))
+
+
+@njit(**_JIT)
 def solve_least_norm(a: np.ndarray, r: np.ndarray, damping2: float, g: np.ndarray,
                      x: np.ndarray) -> float:
+    """:func:`solve_least_norm_work` with its own work buffer."""
+    return solve_least_norm_work(a, r, damping2, g, x, np.empty(2 * a.shape[0]))
+
+
+@njit(**_JIT)
+def solve_least_norm_work(a: np.ndarray, r: np.ndarray, damping2: float, g: np.ndarray,
+                          x: np.ndarray, work: np.ndarray) -> float:
     """``x = a^T (a a^T + damping2 I)^-1 r`` for a wide ``a`` (m <= n).
 
     Returns the 1-norm condition estimate of ``a a^T`` square-rooted, which
-    approximates cond(a) (exactly so in the 2-norm). ``g`` is an (m, m) work buffer
-    and ``r`` is overwritten.
+    approximates cond(a) (exactly so in the 2-norm). ``g`` is an (m, m) work buffer,
+    ``work`` holds at least ``2 m`` floats, and ``r`` is overwritten.
     """
     m, n = a.shape
     for i in range(m):
@@ -271,7 +308,7 @@ def solve_least_norm(a: np.ndarray, r: np.ndarray, damping2: float, g: np.ndarra
         return np.nan
     if not chol_factor(g):
         return np.inf
-    cond = math.sqrt(gnorm * _inverse_norm1_estimate(g, np.empty(0, np.int64), True))
+    cond = math.sqrt(gnorm * _inverse_norm1_estimate(g, _NO_PIVOTS, True, work))
     chol_solve(g, r)
     for k in range(n):
         s = 0.0
@@ -325,8 +362,9 @@ def simplified_block(jac: np.ndarray, djac: np.ndarray, v: np.ndarray, desired: 
     as laid out by :func:`block_index`); right-hand side ``a_des - J-dot v - J_b
     qdd_b``. Square and undamped: LU. Otherwise the least-norm (or damped) solution
     closest to the posture accelerations ``x0 = kp xref - kv v`` on the block's
-    columns. ``state`` is laid out by :func:`simplified_state`. Returns the condition
-    estimate.
+    columns. ``state`` is laid out by :func:`simplified_state` and ``index`` by
+    :func:`steps_index`; their tails are the work buffers, so nothing is allocated.
+    Returns the condition estimate.
     """
     m = index[start]
     n = index[start + 1]
@@ -335,27 +373,37 @@ def simplified_block(jac: np.ndarray, djac: np.ndarray, v: np.ndarray, desired: 
     cols = drows + m
     nv = v.shape[0]
     damping2, kp, kv = state[0], state[1], state[2]
-    xref = state.shape[0] - nv  # posture error offset
-    nb = xref - 4 if state[3] != 0.0 else 0  # zero body acceleration (Eq. 9) or Eq. (13)
-    a = np.empty((m, n))
-    b = np.empty(m)
+    nb_state = int(state[4])
+    xref = 5 + nb_state  # posture error offset
+    nb = nb_state if state[3] != 0.0 else 0  # zero body acceleration (Eq. 9) or Eq. (13)
+    w = xref + nv  # work buffers: a (m, n), b (m), x0 (n), x (n), g (m, m), estimator
+    a = state[w: w + m * n].reshape((m, n))
+    w += m * n
+    b = state[w: w + m]
+    w += m
+    piv = index[index.shape[0] - n:]
     for i in range(m):
         r = index[rows + i]
         s = desired[index[drows + i]]
         for k in range(nv):
             s -= djac[r, k] * v[k]
         for k in range(nb):
-            s -= jac[r, k] * state[4 + k]
+            s -= jac[r, k] * state[5 + k]
         for k in range(n):
             a[i, k] = jac[r, index[cols + k]]
         b[i] = s
     if m == n and damping2 == 0.0:
-        cond = solve_square(a, b, np.empty(n, np.int64))
+        cond = solve_square_work(a, b, piv, state[w: w + 2 * n])
         if cond == cond and cond != np.inf:
             for k in range(n):
                 qdd[index[cols + k]] = b[k]
         return cond
-    x0 = np.empty(n)
+    x0 = state[w: w + n]
+    w += n
+    x = state[w: w + n]
+    w += n
+    g = state[w: w + m * m].reshape((m, m))
+    w += m * m
     for k in range(n):
         c = index[cols + k]
         x0[k] = kp * state[xref + c] - kv * v[c]
@@ -364,36 +412,65 @@ def simplified_block(jac: np.ndarray, djac: np.ndarray, v: np.ndarray, desired: 
         for k in range(n):
             s -= a[i, k] * x0[k]
         b[i] = s
-    x = np.empty(n)
-    cond = solve_least_norm(a, b, damping2, np.empty((m, m)), x)
+    cond = solve_least_norm_work(a, b, damping2, g, x, state[w: w + 2 * m])
     for k in range(n):
         qdd[index[cols + k]] = x[k] + x0[k]
     return cond
 
 
-def simplified_state(nb: int, nv: int, damping2: float, kp: float, kv: float) -> np.ndarray:
+@njit(**_JIT)
+def simplified_blocks(jac_a: np.ndarray, djac_a: np.ndarray, jac_b: np.ndarray,
+                      djac_b: np.ndarray, v: np.ndarray, desired: np.ndarray,
+                      index: np.ndarray, start_a: int, start_b: int, state: np.ndarray,
+                      qdd: np.ndarray) -> float:
+    """Two arm blocks of :func:`simplified_block` in one compiled call.
+
+    A call from Python costs about 45 ns per argument, about as much as a block's
+    arithmetic, so the simplified controller solves its arm blocks two per call.
+    ``start_b < 0`` means there is no second block (``jac_b``, ``djac_b`` unused).
+    Returns the worse condition estimate (NaN if either is NaN).
+    """
+    cond = simplified_block(jac_a, djac_a, v, desired, index, start_a, state, qdd)
+    if start_b >= 0:
+        c = simplified_block(jac_b, djac_b, v, desired, index, start_b, state, qdd)
+        if c != c or c > cond:
+            cond = c
+    return cond
+
+
+def simplified_work_size(m: int, n: int) -> int:
+    """Floats of work a block of m rows and n columns needs (see :func:`simplified_block`)."""
+    return m * n + m + 2 * n + m * m + 2 * m  # the square path needs only the first 2n
+
+
+def simplified_state(nb: int, nv: int, damping2: float, kp: float, kv: float,
+                     work: int = 0) -> np.ndarray:
     """The float state of :func:`simplified_block`, one array to keep the call cheap.
 
-    Layout ``[damping^2, kp, kv, known, body_accel (nb), xref (nv)]``, where
-    ``known`` is 0 for zero body acceleration or 1 for a known one in ``body_accel``,
-    and ``xref`` is the posture error ``q_ref - q`` in the tangent space.
+    Layout ``[damping^2, kp, kv, known, nb, body_accel (nb), xref (nv), work]``,
+    where ``known`` is 0 for zero body acceleration or 1 for a known one in
+    ``body_accel``, ``xref`` is the posture error ``q_ref - q`` in the tangent space,
+    and ``work`` floats (the largest :func:`simplified_work_size` of the controller's
+    blocks) are scratch space shared by the blocks, which run one after the other.
     """
-    state = np.zeros(4 + nb + nv)
-    state[:3] = damping2, kp, kv
+    state = np.zeros(5 + nb + nv + work)
+    state[:5] = damping2, kp, kv, 0.0, nb
     return state
 
 
 def steps_index(blocks: list[np.ndarray]) -> np.ndarray:
     """Concatenate :func:`block_index` arrays: ``[k, start_0, ..., start_{k-1}, ...]``.
 
-    Block ``b`` starts at ``index[1 + b]``; all blocks of a controller share one array.
+    Block ``b`` starts at ``index[1 + b]``; all blocks of a controller share one array,
+    whose tail of ``max n`` entries is the pivot buffer of the LU solves.
     """
     k = len(blocks)
     starts, pos = [], 1 + k
     for b in blocks:
         starts.append(pos)
         pos += len(b)
-    return np.concatenate([[k], starts, *blocks]).astype(np.int64)
+    pivots = max(int(b[1]) for b in blocks)
+    return np.concatenate([[k], starts, *blocks, np.zeros(pivots)]).astype(np.int64)
 
 
 @njit(**_JIT)
@@ -484,7 +561,7 @@ def full_structured(a: np.ndarray, b: np.ndarray, nb: int, v: np.ndarray, params
         return np.nan
     if not lu_factor(hb, piv):
         return np.inf
-    cond_b = lu_condition(hb, piv, hnorm)
+    cond_b = lu_condition(hb, piv, hnorm, np.empty(2 * nb))
     lu_solve_columns(hb, piv, x)
     js = np.empty((mt, nm))
     bs = np.empty(mt)

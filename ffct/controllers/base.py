@@ -69,6 +69,25 @@ class ControlResult:
         return out
 
 
+# ControlResult's generated frozen __init__ sets each field through
+# object.__setattr__ (~0.4 us for three fields); the hot path sets the slots
+# directly through their descriptors instead (~0.25 us). Same object, same class.
+_new_result = object.__new__
+_set_force = ControlResult.generalized_force.__set__  # type: ignore[attr-defined]
+_set_qdd = ControlResult.qdd.__set__  # type: ignore[attr-defined]
+_set_body_nv = ControlResult.body_nv.__set__  # type: ignore[attr-defined]
+_F64 = np.dtype(np.float64)
+
+
+def _result(force: np.ndarray, qdd: np.ndarray, body_nv: int) -> ControlResult:
+    """``ControlResult(force, qdd, body_nv)``, built without the dataclass __init__."""
+    r = _new_result(ControlResult)
+    _set_force(r, force)
+    _set_qdd(r, qdd)
+    _set_body_nv(r, body_nv)
+    return r
+
+
 @dataclass(frozen=True)
 class Posture:
     """Secondary joint objective for redundant tasks (resolved in the task null space).
@@ -194,12 +213,8 @@ class Controller(ABC):
             InfeasibleError: Limits that the tasks cannot meet (with ``limits``).
         """
         a = desired_accel
-        if type(a) is not np.ndarray or a.dtype != np.float64:
-            a = np.asarray(a, dtype=float)
-        if a.shape != self._desired_shape:
-            raise ConfigurationError(
-                "desired_accel", f"expected shape {self._desired_shape} (tasks "
-                f"{', '.join(self.task_labels)}), got {a.shape}")
+        if type(a) is not np.ndarray or a.dtype is not _F64 or a.shape != self._desired_shape:
+            a = self._desired_array(a)
         try:
             if self._kp:
                 self._xref[:] = pin.difference(self.model, q, self.posture.q_ref)
@@ -216,7 +231,16 @@ class Controller(ABC):
         except (ValueError, TypeError, RuntimeError, IndexError) as exc:
             self._diagnose(q, v, a, kwargs)
             raise ConfigurationError("inputs", str(exc)) from None
-        return ControlResult(force, qdd, self.nb)
+        return _result(force, qdd, self.nb)
+
+    def _desired_array(self, desired_accel: object) -> np.ndarray:
+        """``desired_accel`` as a float64 array of the task shape, or raise."""
+        a = np.asarray(desired_accel, dtype=float)
+        if a.shape != self._desired_shape:
+            raise ConfigurationError(
+                "desired_accel", f"expected shape {self._desired_shape} (tasks "
+                f"{', '.join(self.task_labels)}), got {a.shape}")
+        return a
 
     def _condition_failed(self, cond: float, q: object, v: object, a: np.ndarray,
                           extra: dict) -> None:

@@ -34,7 +34,7 @@ from ffct.tasks import LWA, EndpointTask
 _joint_jacobians_dot = pin.computeJointJacobiansTimeVariation
 _frame_jacobian = pin.getFrameJacobian
 _frame_jacobian_dot = pin.getFrameJacobianTimeVariation
-_simplified_block = kernels.simplified_block
+_simplified_blocks = kernels.simplified_blocks
 
 
 @dataclass(frozen=True)
@@ -128,10 +128,20 @@ class SimplifiedController(Controller):
         # per block: (frame id, or -1 for tasks stacked in Python; start in index; block)
         self._plan = [(f, int(self._index[1 + i]), b)
                       for i, (f, b) in enumerate(zip(self._frames, self.blocks, strict=True))]
+        # single-frame blocks, two per compiled call: (frame a, start a, frame b, start b),
+        # start b = -1 when the count is odd; blocks of tasks that share joints: stacked
+        single = [(f, s) for f, s, _ in self._plan if f >= 0]
+        self._pairs = [(*single[i], *(single[i + 1] if i + 1 < len(single) else (-1, -1)))
+                       for i in range(0, len(single), 2)]
+        self._stacked = [(s, b) for f, s, b in self._plan if f < 0]
+        work = max(kernels.simplified_work_size(*b.shape) for b in self.blocks)
         self._state = kernels.simplified_state(self.nb, self.nv, self.damping2, self._kp,
-                                               self._kv)
-        self._xref = self._state[4 + self.nb:]  # the base writes the posture error here
+                                               self._kv, work)
+        xref = 5 + self.nb
+        self._xref = self._state[xref: xref + self.nv]  # the base writes the posture error
+        self._body_accel_buffer = self._state[5: 5 + self.nb]
         self._v_model = np.zeros(self.nv)
+        self._known_body_accel = False  # mirrors state[3], to skip a numpy write per step
 
     def _model_velocity(self, v: np.ndarray) -> np.ndarray:
         if not self._neglect_body_velocity:
@@ -157,23 +167,33 @@ class SimplifiedController(Controller):
         # Eq. (11): Jacobians and J-dot at the full state, body velocity included
         _joint_jacobians_dot(model, data, q, v_model)
         qdd = np.zeros(self.nv)
-        if body_accel is None:  # Eq. (9): zero body acceleration
-            state[3] = 0.0
-        else:  # Eq. (13): a known body acceleration, constant for the arms
-            state[4: 4 + self.nb] = qdd[: self.nb] = self._body_accel(body_accel)
+        if body_accel is not None:  # Eq. (13): a known body acceleration, constant for the arms
+            self._body_accel_buffer[:] = qdd[: self.nb] = self._body_accel(body_accel)
             state[3] = 1.0
+        elif self._known_body_accel:  # Eq. (9): zero body acceleration (state[3] = 0)
+            state[3] = 0.0
+        self._known_body_accel = body_accel is not None
         if self._has_unused:  # joints no task moves follow the posture objective
             u = self._unused
             qdd[u] = self._kp * self._xref[u] - self._kv * v[u]
         cond = 0.0
-        for fid, start, block in self._plan:
-            if fid >= 0:
-                jac = _frame_jacobian(model, data, fid, LWA)
-                djac = _frame_jacobian_dot(model, data, fid, LWA)
+        for fid_a, start_a, fid_b, start_b in self._pairs:
+            jac_a = _frame_jacobian(model, data, fid_a, LWA)
+            djac_a = _frame_jacobian_dot(model, data, fid_a, LWA)
+            if start_b < 0:
+                jac_b, djac_b = jac_a, djac_a  # no second block
             else:
-                jac, djac = self._stack(block)
-            # Eq. (12): qdd_arm = J^-1 (a_des - J*-dot u), J over the arm's own columns
-            c = _simplified_block(jac, djac, v_model, desired, index, start, state, qdd)
+                jac_b = _frame_jacobian(model, data, fid_b, LWA)
+                djac_b = _frame_jacobian_dot(model, data, fid_b, LWA)
+            # Eq. (12) per arm: qdd_arm = J^-1 (a_des - J*-dot u), J over the arm's columns
+            c = _simplified_blocks(jac_a, djac_a, jac_b, djac_b, v_model, desired, index,
+                                   start_a, start_b, state, qdd)
+            if c != c or c > cond:
+                cond = c
+        for start, block in self._stacked:  # tasks that share joints, stacked in Python
+            jac, djac = self._stack(block)
+            c = _simplified_blocks(jac, djac, jac, djac, v_model, desired, index, start, -1,
+                                   state, qdd)
             if c != c or c > cond:
                 cond = c
         return qdd, v_model, cond
