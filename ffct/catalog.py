@@ -11,6 +11,10 @@ baxter-free-flyer         20     example-robot-data's Baxter, free-flyer root, h
                                  and grippers locked
 ========================  =====  ===================================================
 
+The benchmarks' scaling family ``spacecraft-<k>x7dof`` (the same bus with ``k``
+7-DoF arms, n = 6 + 7 k, :mod:`ffct.spacecraft`) also loads by name, without being
+listed in :func:`names`.
+
 Each entry also carries a "ready" configuration (named joint angles in degrees,
 away from singularities) that the CLI, the analyses and the examples use.
 """
@@ -25,6 +29,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from ffct import spacecraft
 from ffct.errors import UnknownRobotError
 from ffct.robot import Robot, _read_urdf, load_robot, lock_joints
 
@@ -185,6 +190,9 @@ def load(name_or_path: str | os.PathLike[str], base: str = "free-flyer",
     key = str(name_or_path)
     if key in CATALOG:
         return CATALOG[key].build()
+    k = spacecraft.parse_family_name(key)
+    if k is not None:
+        return spacecraft.multi_arm_spacecraft(k)
     path = Path(key).expanduser()
     if path.exists() or key.endswith(".urdf"):
         return load_robot(path, base=base, **kwargs)  # type: ignore[arg-type]
@@ -199,5 +207,7 @@ def ready_configuration(robot: Robot, body: object = None) -> np.ndarray:
         body: Optional body pose, as for :meth:`Robot.q_from_angles`.
     """
     angles = CATALOG[robot.name].ready_deg if robot.name in CATALOG else {}
+    if spacecraft.parse_family_name(robot.name) is not None:
+        angles = spacecraft.family_ready_deg(robot)
     known = {k: v for k, v in angles.items() if k in robot.joint_names}
     return robot.q_from_angles(known, degrees=True, body=body)  # type: ignore[arg-type]
