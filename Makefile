@@ -4,7 +4,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.ffct-installed
-EXTRAS ?= test,plot,dev
+EXTRAS ?= test,plot,dev,mujoco
 OUT    ?= reproduction
 
 .PHONY: run test lint bench clean venv
