@@ -246,3 +246,289 @@ def format_step_table(rows: Sequence[StepRow]) -> str:
 
 def _progress(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
+
+
+# ---------------------------------------------------------------- the benchmark suite
+
+#: The controllers the suite times, ffct's first, then the baselines.
+SUITE_VARIANTS = ("simplified", "full-augmented", "full-structured", "generalized-jacobian",
+                  "mujoco")
+
+#: What each variant computes (written into the results).
+VARIANT_NOTES = {
+    "simplified": "ffct SimplifiedController, Eqs. (9)-(12): body acceleration taken as "
+                  "zero, body velocity kept; one solve per arm block (square LU, or least "
+                  "norm around the posture for a redundant task)",
+    "full-augmented": "ffct FullOrderController(method='augmented'), Eq. (8): momentum-rate "
+                      "rows on the task rows, one LU of the whole system (KKT when redundant)",
+    "full-structured": "ffct FullOrderController(method='structured'): the body columns "
+                       "eliminated through the momentum rows' 6 x 6 body block, then the "
+                       "generalized-Jacobian system in the joint columns; same answer",
+    "generalized-jacobian": "baseline, SpaceDyn/SPART style in numpy: H = crba, c = "
+                            "nonLinearEffects, explicit inv(H_b), J* = J_m - J_b H_b^-1 "
+                            "H_bm, numpy task solve, tau = H_m qdd + c_m; same torques as "
+                            "full-order",
+    "mujoco": "baseline on MuJoCo's kernels: mj_crb/mj_fullM, mj_rne, mj_jacSite/mj_jacDot, "
+              "the augmented system [M_b; J] solved in numpy (KKT when redundant), "
+              "mj_inverse; same torques as full-order",
+}
+
+#: Stages timed per variant: the whole step, the Jacobian-solve stage alone (from the
+#: library's rows to accelerations) and the floor (the library calls of the step).
+STAGES = ("step", "stage", "floor")
+
+
+def mujoco_available() -> bool:
+    """Whether the optional MuJoCo baseline can run."""
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+@dataclass(frozen=True)
+class SuiteCase:
+    """One robot and task kind of the suite.
+
+    Attributes:
+        robot: Catalog name (or a ``spacecraft-<k>x7dof`` family name).
+        kind: Task kind of every arm endpoint ("xy", "position", "pose").
+        family: Whether the case belongs to the scaling family.
+    """
+
+    robot: str
+    kind: str
+    family: bool = False
+
+
+@dataclass(frozen=True)
+class SuiteRow:
+    """Timings of every variant on one robot, task set and state, measured in one run.
+
+    Attributes:
+        robot: Robot name.
+        nv: Generalized speeds n.
+        arms: Number of arms k.
+        kind: Task kind.
+        task_rows: Task rows in all.
+        family: Whether the robot belongs to the scaling family.
+        timings: ``"<stage>:<variant>"`` to timing [us per call] (stages: "step",
+            "stage" = Jacobian-solve stage alone, "floor" = library calls of the step).
+        ratios: Same keys, median per-repetition ratio to the same stage of the
+            simplified controller (step to step, stage to stage, floor to floor).
+        floor_ratios: Variant to its step over its own floor (median per repetition).
+        torque_error: Variant to max |tau - tau_full-augmented| [N m] (simplified
+            omitted: it computes an approximation).
+    """
+
+    robot: str
+    nv: int
+    arms: int
+    kind: str
+    task_rows: int
+    family: bool
+    timings: dict[str, Timing] = field(repr=False)
+    ratios: dict[str, float] = field(repr=False)
+    floor_ratios: dict[str, float]
+    torque_error: dict[str, float]
+
+
+def interleaved_samples(variants: Mapping[str, Callable[[], object]], repeats: int = 15,
+                        target_s: float = 0.01) -> tuple[dict[str, list[float]], dict[str, int]]:
+    """Per-call times [us] of each variant, one sample per repetition, interleaved.
+
+    Each repetition times a batch of calls of every variant in turn (batch sizes set
+    once so that a batch lasts about ``target_s``), so noise hits all variants alike.
+
+    Returns:
+        Samples per variant and the calls per batch of each.
+    """
+    numbers = {}
+    for name, fn in variants.items():
+        fn()  # warm up (compiles kernels, fills caches)
+        t0 = time.perf_counter()
+        n = 0
+        while time.perf_counter() - t0 < target_s / 10 or n == 0:
+            fn()
+            n += 1
+        numbers[name] = max(1, int(n * target_s / max(time.perf_counter() - t0, 1e-9)))
+    samples: dict[str, list[float]] = {k: [] for k in variants}
+    for _ in range(repeats):
+        for name, fn in variants.items():
+            n = numbers[name]
+            t0 = time.perf_counter_ns()
+            for _ in range(n):
+                fn()
+            samples[name].append((time.perf_counter_ns() - t0) / n / 1e3)
+    return samples, numbers
+
+
+def _timing(samples: Sequence[float], number: int) -> Timing:
+    q1, med, q3 = _quartiles(samples)
+    return Timing(med, q1, q3, min(samples), len(samples), number)
+
+
+def _median_ratio(a: Sequence[float], b: Sequence[float]) -> float:
+    return statistics.median(x / y for x, y in zip(a, b, strict=True))
+
+
+def _simplified_stage(c: SimplifiedController, q: np.ndarray, v: np.ndarray,
+                      a: np.ndarray) -> Callable[[], np.ndarray]:
+    """The simplified step's kernel calls on rows Pinocchio computed beforehand."""
+    from ffct import kernels
+
+    model, data = c.model, c.data
+    pin.computeJointJacobiansTimeVariation(model, data, q, v)
+    jac, jac_dot = pin.getFrameJacobian, pin.getFrameJacobianTimeVariation
+    calls = []
+    for fa, sa, fb, sb in c._pairs:
+        ja, dja = jac(model, data, fa, LWA), jac_dot(model, data, fa, LWA)
+        jb, djb = (ja, dja) if sb < 0 else (jac(model, data, fb, LWA),
+                                            jac_dot(model, data, fb, LWA))
+        calls.append((ja, dja, jb, djb, sa, sb))
+    for start, block in c._stacked:
+        j, dj = c._stack(block)
+        calls.append((j, dj, j, dj, start, -1))
+    index, state, blocks = c._index, c._state, kernels.simplified_blocks
+    qdd = np.zeros(c.nv)
+
+    def stage() -> np.ndarray:
+        for ja, dja, jb, djb, sa, sb in calls:
+            blocks(ja, dja, jb, djb, v, a, index, sa, sb, state, qdd)
+        return qdd
+
+    return stage
+
+
+def _full_stage(c: FullOrderController, q: np.ndarray, v: np.ndarray,
+                a: np.ndarray) -> Callable[[], np.ndarray]:
+    """The full-order step's kernel calls on rows Pinocchio computed beforehand."""
+    from ffct import kernels
+
+    model, data = c.model, c.data
+    pin.computeCentroidalMapTimeVariation(model, data, q, v)
+    ag, dag = data.Ag.copy(), data.dAg.copy()
+    rows = [(pin.getFrameJacobian(model, data, fid, LWA),
+             pin.getFrameJacobianTimeVariation(model, data, fid, LWA), index, offset)
+            for fid, index, offset in c._plan]
+    aug, rhs, rate, qdd = c._aug, c._rhs, c._zero_rate, np.empty(c.nv)
+    solve, momentum, gather = c._solve, kernels.momentum_rows, kernels.gather_task
+
+    def stage() -> np.ndarray:
+        momentum(ag, dag, v, rate, c.momentum_rows, aug, rhs)
+        for j, dj, index, offset in rows:
+            gather(j, dj, v, a, index, offset, aug, rhs)
+        if solve is None:
+            kernels.full_augmented(aug, rhs, qdd)
+        else:
+            solve(aug, rhs, c.nb, v, c._params, c._xref, qdd)
+        return qdd
+
+    return stage
+
+
+def _baseline_floor_gj(b: object, q: np.ndarray, v: np.ndarray) -> Callable[[], None]:
+    model, data = b.model, b.model.createData()  # type: ignore[attr-defined]
+    frames = [t.frame_id for t in b.tasks]  # type: ignore[attr-defined]
+    jac, jac_dot = pin.getFrameJacobian, pin.getFrameJacobianTimeVariation
+
+    def floor() -> None:
+        pin.crba(model, data, q)
+        pin.nonLinearEffects(model, data, q, v)
+        pin.computeJointJacobiansTimeVariation(model, data, q, v)
+        for f in frames:
+            jac(model, data, f, LWA)
+            jac_dot(model, data, f, LWA)
+
+    return floor
+
+
+def _baseline_floor_mujoco(b: object) -> Callable[[], None]:
+    import mujoco as mj
+
+    m, d = b.model, b.data  # type: ignore[attr-defined]
+    mass, bias = np.zeros((m.nv, m.nv)), np.zeros(m.nv)
+    jac, djac = np.zeros((6, m.nv)), np.zeros((6, m.nv))
+    sites = [(s, int(m.site_bodyid[s])) for s, _ in b._sites]  # type: ignore[attr-defined]
+
+    def floor() -> None:
+        mj.mj_kinematics(m, d)
+        mj.mj_comPos(m, d)
+        mj.mj_crb(m, d)
+        mj.mj_fullM(m, d, mass)
+        mj.mj_comVel(m, d)
+        mj.mj_rne(m, d, 0, bias)
+        for site, body in sites:
+            mj.mj_jacSite(m, d, jac[:3], jac[3:], site)
+            mj.mj_jacDot(m, d, djac[:3], djac[3:], d.site_xpos[site], body)
+        mj.mj_inverse(m, d)
+
+    return floor
+
+
+def suite_callables(robot_name: str, kind: str, seed: int = 0, mujoco: bool = True
+                    ) -> tuple[dict[str, Callable[[], object]], dict[str, float], tuple[int, ...]]:
+    """Every timed callable of one suite case, on one random state.
+
+    Returns:
+        ``"<stage>:<variant>"`` to callable; the torque error of each variant against
+        the augmented full-order controller [N m]; and (nv, arms, task rows).
+    """
+    from ffct import catalog
+    from ffct.baselines import GeneralizedJacobianBaseline, MujocoFullOrderBaseline
+    from ffct.tasks import endpoint_tasks
+
+    robot = catalog.load(robot_name)
+    rng = np.random.default_rng(seed)
+    q = catalog.ready_configuration(robot)
+    v = 0.3 * rng.standard_normal(robot.nv)
+    tasks = endpoint_tasks(robot, kind)
+    simplified = SimplifiedController(robot, tasks)
+    full = FullOrderController(robot, tasks)
+    structured = FullOrderController(robot, tasks, method="structured")
+    gen_jac = GeneralizedJacobianBaseline(robot, tasks)
+    a = rng.standard_normal(simplified.task_dim)
+    out: dict[str, Callable[[], object]] = {
+        "step:simplified": lambda: simplified.compute(q, v, a),
+        "step:full-augmented": lambda: full.compute(q, v, a),
+        "step:full-structured": lambda: structured.compute(q, v, a),
+        "step:generalized-jacobian": lambda: gen_jac.compute(q, v, a),
+        "stage:simplified": _simplified_stage(simplified, q, v, a),
+        "stage:full-augmented": _full_stage(full, q, v, a),
+        "stage:full-structured": _full_stage(structured, q, v, a),
+        "floor:simplified": pinocchio_floor(simplified, q, v),
+        "floor:full-augmented": pinocchio_floor(full, q, v),
+        "floor:full-structured": pinocchio_floor(structured, q, v),
+        "floor:generalized-jacobian": _baseline_floor_gj(gen_jac, q, v),
+    }
+    gj_rows = gen_jac.rows(q, v)
+    out["stage:generalized-jacobian"] = lambda: gen_jac.solve(*gj_rows, v, a)
+    tau = full.compute(q, v, a).tau
+    errors = {"full-structured": float(np.abs(structured.compute(q, v, a).tau - tau).max()),
+              "generalized-jacobian": float(np.abs(gen_jac.compute(q, v, a).tau - tau).max())}
+    if mujoco:
+        mj = MujocoFullOrderBaseline(robot, tasks)
+        errors["mujoco"] = float(np.abs(mj.compute(q, v, a).tau - tau).max())
+        mj_rows = mj.rows(q, v, a)
+        out["step:mujoco"] = lambda: mj.compute(q, v, a)
+        out["stage:mujoco"] = lambda: mj.solve(*mj_rows)
+        out["floor:mujoco"] = _baseline_floor_mujoco(mj)
+    return out, errors, (robot.nv, len(robot.arms), simplified.task_dim)
+
+
+def suite_row(case: SuiteCase, repeats: int = 15, target_s: float = 0.01, seed: int = 0,
+              mujoco: bool = True) -> SuiteRow:
+    """Time every variant of one case, interleaved, and form the same-run ratios."""
+    fns, errors, (nv, arms, task_rows) = suite_callables(case.robot, case.kind, seed, mujoco)
+    order = [f"{s}:{v}" for s in STAGES for v in SUITE_VARIANTS if f"{s}:{v}" in fns]
+    samples, numbers = interleaved_samples({k: fns[k] for k in order}, repeats, target_s)
+    timings = {k: _timing(s, numbers[k]) for k, s in samples.items()}
+    ratios = {}
+    for key, s in samples.items():
+        stage = key.split(":")[0]
+        ratios[key] = _median_ratio(s, samples[f"{stage}:simplified"])
+    floor_ratios = {v: _median_ratio(samples[f"step:{v}"], samples[f"floor:{v}"])
+                    for v in SUITE_VARIANTS if f"step:{v}" in samples}
+    return SuiteRow(case.robot, nv, arms, case.kind, task_rows, case.family, timings, ratios,
+                    floor_ratios, errors)

@@ -22,7 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
-_JIT = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
+_JIT = {"cache": True, "nogil": True, "fastmath": {"reassoc", "contract"}, "error_model": "numpy"}
 _NO_PIVOTS = np.empty(0, np.int64)  # the symmetric estimator reads no pivots
 
 # ---------------------------------------------------------------- dense LU
