@@ -23,6 +23,10 @@ run: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
+# one BLAS thread: the baselines' numpy solves must not spin a second thread on 2 cores
+bench: $(STAMP)
+	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/ffct bench
+
 lint: $(STAMP)
 	$(BIN)/ruff check ffct tests benchmarks urdf
 

@@ -52,8 +52,11 @@ def machine_info() -> dict[str, object]:
             versions[mod] = __import__(mod).__version__
         except (ImportError, AttributeError):
             continue
+    threads = {k: os.environ[k] for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS",
+                                          "MKL_NUM_THREADS") if k in os.environ}
     return {"cpu": cpu, "cores": os.cpu_count(), "platform": platform.platform(),
-            "versions": versions, "date": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+            "versions": versions, "threads": threads,
+            "date": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
 
 
 @dataclass(frozen=True)
@@ -532,3 +535,172 @@ def suite_row(case: SuiteCase, repeats: int = 15, target_s: float = 0.01, seed: 
                     for v in SUITE_VARIANTS if f"step:{v}" in samples}
     return SuiteRow(case.robot, nv, arms, case.kind, task_rows, case.family, timings, ratios,
                     floor_ratios, errors)
+
+
+#: Named robots of the suite (full mode), then the scaling family with pose tasks.
+NAMED_CASES = (SuiteCase("planar-two-arm", "xy"), SuiteCase("spacecraft-7dof", "position"),
+               SuiteCase("spacecraft-7dof", "pose"), SuiteCase("spacecraft-dual-7dof", "position"),
+               SuiteCase("spacecraft-dual-7dof", "pose"))
+QUICK_CASES = (SuiteCase("planar-two-arm", "xy"), SuiteCase("spacecraft-dual-7dof", "pose"))
+
+
+def family_cases(arms: Sequence[int], kind: str = "pose") -> tuple[SuiteCase, ...]:
+    """Scaling-family cases ``spacecraft-<k>x7dof`` for each k in ``arms``."""
+    from ffct.spacecraft import family_name
+
+    return tuple(SuiteCase(family_name(k), kind, family=True) for k in arms)
+
+
+@dataclass(frozen=True)
+class ScalingFit:
+    """A power law ``t = c n^p`` fitted (least squares in log-log) to family timings.
+
+    Attributes:
+        key: ``"<stage>:<variant>"``.
+        exponent: Fitted p.
+        n_range: Smallest and largest n used.
+    """
+
+    key: str
+    exponent: float
+    n_range: tuple[int, int]
+
+
+def fit_exponents(rows: Sequence[SuiteRow], min_n: int = 0) -> list[ScalingFit]:
+    """Fit ``t = c n^p`` to the family rows with ``nv >= min_n``, per stage and variant."""
+    fam = [r for r in rows if r.family and r.nv >= min_n]
+    if len(fam) < 2:
+        return []
+    fits = []
+    for key in fam[0].timings:
+        pts = [(r.nv, r.timings[key].median) for r in fam if key in r.timings]
+        x = np.log([p[0] for p in pts])
+        y = np.log([p[1] for p in pts])
+        slope = float(np.polyfit(x, y, 1)[0])
+        fits.append(ScalingFit(key, slope, (int(min(p[0] for p in pts)),
+                                             int(max(p[0] for p in pts)))))
+    return fits
+
+
+def solve_takeover(rows: Sequence[SuiteRow], variant: str) -> int | None:
+    """Smallest family n where ``variant``'s solve stage costs more than its floor.
+
+    That is where the solve (the cubic term) takes over the step from the library
+    calls that build the rows and run inverse dynamics; None if it never does.
+    """
+    for r in sorted((r for r in rows if r.family), key=lambda r: r.nv):
+        stage, floor = r.timings.get(f"stage:{variant}"), r.timings.get(f"floor:{variant}")
+        if stage is not None and floor is not None and stage.median > floor.median:
+            return r.nv
+    return None
+
+
+def run_suite(cases: Sequence[SuiteCase], repeats: int = 15, target_s: float = 0.01,
+              mujoco: bool | None = None, progress: Callable[[str], None] | None = _progress
+              ) -> list[SuiteRow]:
+    """Time every case (each case's variants interleaved in one run).
+
+    Args:
+        cases: The robots and task kinds.
+        repeats: Repetitions per case.
+        target_s: Duration of one batch of calls [s].
+        mujoco: Include the MuJoCo baseline (default: if installed).
+        progress: Called with one line per case (default: stderr).
+    """
+    mujoco = mujoco_available() if mujoco is None else mujoco
+    rows = []
+    t0 = time.perf_counter()
+    for i, case in enumerate(cases, 1):
+        if progress is not None:
+            progress(f"[{i}/{len(cases)}] {case.robot} ({case.kind}) "
+                     f"t={time.perf_counter() - t0:.0f}s")
+        rows.append(suite_row(case, repeats, target_s, mujoco=mujoco))
+    return rows
+
+
+_SHORT = {"simplified": "simplified", "full-augmented": "full-aug", "full-structured": "full-str",
+          "generalized-jacobian": "gen-jac", "mujoco": "mujoco"}
+
+
+def format_suite_table(rows: Sequence[SuiteRow], stage: str = "step",
+                       markdown: bool = False) -> str:
+    """Median time [us] per variant and, in parentheses, its same-run ratio to simplified.
+
+    ``stage="step"`` also shows the simplified step over its floor.
+    """
+    variants = [v for v in SUITE_VARIANTS if any(f"{stage}:{v}" in r.timings for r in rows)]
+    head = ["robot", "n", "tasks", *[_SHORT[v] for v in variants]]
+    if stage == "step":
+        head += ["floor simp", "simp/floor"]
+    body = []
+    for r in rows:
+        cells = [r.robot, str(r.nv), f"{r.kind} x{r.arms}"]
+        for v in variants:
+            t = r.timings.get(f"{stage}:{v}")
+            cells.append("-" if t is None else
+                         f"{t.median:.1f} ({r.ratios[f'{stage}:{v}']:.2f}x)")
+        if stage == "step":
+            cells += [f"{r.timings['floor:simplified'].median:.1f}",
+                      f"{r.floor_ratios['simplified']:.2f}"]
+        body.append(cells)
+    if markdown:
+        lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        return "\n".join(lines + ["| " + " | ".join(c) + " |" for c in body])
+    widths = [max(len(x[i]) for x in [head, *body]) for i in range(len(head))]
+    fmt = "  ".join(f"{{:{'<' if i < 3 else '>'}{w}}}" for i, w in enumerate(widths))
+    lines = [fmt.format(*head), "-" * (sum(widths) + 2 * (len(widths) - 1))]
+    return "\n".join(lines + [fmt.format(*c) for c in body])
+
+
+def format_floor_table(rows: Sequence[SuiteRow]) -> str:
+    """Each variant's step over its own library-call floor (median per repetition)."""
+    variants = [v for v in SUITE_VARIANTS if any(v in r.floor_ratios for r in rows)]
+    head = f"{'robot':24s} {'n':>4s} " + " ".join(f"{_SHORT[v]:>10s}" for v in variants)
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        cells = " ".join(f"{r.floor_ratios[v]:10.2f}" if v in r.floor_ratios else f"{'-':>10s}"
+                         for v in variants)
+        lines.append(f"{r.robot:24s} {r.nv:4d} {cells}")
+    return "\n".join(lines)
+
+
+def plot_scaling(rows: Sequence[SuiteRow], path: str | os.PathLike[str]) -> Path:
+    """Log-log plot of step and Jacobian-solve-stage time against n (the family).
+
+    Raises:
+        ImportError: matplotlib is missing (extra ``plot``).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fam = sorted((r for r in rows if r.family), key=lambda r: r.nv)
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
+    ns = np.array([r.nv for r in fam], dtype=float)
+    for ax, stage, title in ((axes[0], "step", "whole control step"),
+                             (axes[1], "stage", "Jacobian-solve stage alone")):
+        for v in SUITE_VARIANTS:
+            key = f"{stage}:{v}"
+            if fam and all(key in r.timings for r in fam):
+                ax.loglog(ns, [r.timings[key].median for r in fam], "o-", label=v, ms=4)
+        if stage == "step" and fam:
+            ax.loglog(ns, [r.timings["floor:simplified"].median for r in fam], "k--",
+                      label="floor (Pinocchio calls), simplified", lw=1)
+        if fam:
+            for p, style in ((1, ":"), (3, "-.")):
+                ref = fam[0].timings[f"{stage}:simplified"].median * (ns / ns[0]) ** p
+                ax.loglog(ns, ref, "k" + style, lw=0.8, alpha=0.6, label=f"~ n^{p}")
+        ax.set_title(title)
+        ax.set_xlabel("n = 6 + 7 k (k arms, pose tasks)")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel("median time per call [us]")
+    axes[0].legend(fontsize=7, loc="upper left")
+    axes[1].legend(fontsize=7, loc="upper left")
+    fig.suptitle("ffct controllers vs baselines, spacecraft-<k>x7dof")
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
