@@ -282,7 +282,47 @@ def solve_square(a: np.ndarray, b: np.ndarray, piv: np.ndarray) -> float:
 def solve_least_norm(a: np.ndarray, r: np.ndarray, damping2: float, g: np.ndarray,
                      x: np.ndarray) -> float:
     """:func:`solve_least_norm_work` with its own work buffer."""
-    return solve_least_norm_work(a, r, damping2, g, x, np.empty(2 * a.shape[0]))
+    return solve_least_norm_work(a, r, damping2, g, x, np.empty(least_norm_work(a.shape[0])))
+
+
+#: Largest Gram matrix whose inverse 1-norm is computed exactly instead of estimated.
+EXACT_NORM_MAX = 8
+
+
+@njit(**_JIT)
+def least_norm_work(m: int) -> int:
+    """Floats of ``work`` that :func:`solve_least_norm_work` needs for m rows."""
+    return m * m if m <= EXACT_NORM_MAX else 2 * m
+
+
+@njit(**_JIT)
+def _chol_inverse_norm1(g: np.ndarray, work: np.ndarray) -> float:
+    """Exact ``|G^-1|_1`` from the factor of :func:`chol_factor` (``work``: m^2 floats).
+
+    ``X = L^-1`` by columns, then the column sums of ``|X^T X|``: about m^3/2
+    multiply-adds in independent chains, cheaper for m <= 8 than the estimator's
+    five latency-bound triangular solves (measured 6 x 6: ~0.1 us against 0.4 us).
+    """
+    m = g.shape[0]
+    x = work[: m * m].reshape((m, m))
+    for j in range(m):
+        x[j, j] = g[j, j]  # the factor holds reciprocal diagonals
+        for i in range(j + 1, m):
+            s = 0.0
+            for k in range(j, i):
+                s += g[i, k] * x[k, j]
+            x[i, j] = -s * g[i, i]
+    best = 0.0
+    for j in range(m):
+        col = 0.0
+        for i in range(m):
+            s = 0.0
+            for k in range(max(i, j), m):
+                s += x[k, i] * x[k, j]
+            col += abs(s)
+        if col > best or col != col:
+            best = col
+    return best
 
 
 @njit(**_JIT)
@@ -290,9 +330,10 @@ def solve_least_norm_work(a: np.ndarray, r: np.ndarray, damping2: float, g: np.n
                           x: np.ndarray, work: np.ndarray) -> float:
     """``x = a^T (a a^T + damping2 I)^-1 r`` for a wide ``a`` (m <= n).
 
-    Returns the 1-norm condition estimate of ``a a^T`` square-rooted, which
-    approximates cond(a) (exactly so in the 2-norm). ``g`` is an (m, m) work buffer,
-    ``work`` holds at least ``2 m`` floats, and ``r`` is overwritten.
+    Returns the 1-norm condition number of ``a a^T`` square-rooted, which
+    approximates cond(a) (exactly so in the 2-norm): exact for m <= ``EXACT_NORM_MAX``,
+    Hager's estimate above. ``g`` is an (m, m) work buffer, ``work`` holds at least
+    :func:`least_norm_work` floats, and ``r`` is overwritten.
     """
     m, n = a.shape
     for i in range(m):
@@ -308,7 +349,11 @@ def solve_least_norm_work(a: np.ndarray, r: np.ndarray, damping2: float, g: np.n
         return np.nan
     if not chol_factor(g):
         return np.inf
-    cond = math.sqrt(gnorm * _inverse_norm1_estimate(g, _NO_PIVOTS, True, work))
+    if m <= EXACT_NORM_MAX:
+        inv_norm = _chol_inverse_norm1(g, work)
+    else:
+        inv_norm = _inverse_norm1_estimate(g, _NO_PIVOTS, True, work)
+    cond = math.sqrt(gnorm * inv_norm)
     chol_solve(g, r)
     for k in range(n):
         s = 0.0
@@ -412,7 +457,7 @@ def simplified_block(jac: np.ndarray, djac: np.ndarray, v: np.ndarray, desired: 
         for k in range(n):
             s -= a[i, k] * x0[k]
         b[i] = s
-    cond = solve_least_norm_work(a, b, damping2, g, x, state[w: w + 2 * m])
+    cond = solve_least_norm_work(a, b, damping2, g, x, state[w: w + least_norm_work(m)])
     for k in range(n):
         qdd[index[cols + k]] = x[k] + x0[k]
     return cond
@@ -440,7 +485,7 @@ def simplified_blocks(jac_a: np.ndarray, djac_a: np.ndarray, jac_b: np.ndarray,
 
 def simplified_work_size(m: int, n: int) -> int:
     """Floats of work a block of m rows and n columns needs (see :func:`simplified_block`)."""
-    return m * n + m + 2 * n + m * m + 2 * m  # the square path needs only the first 2n
+    return m * n + m + 2 * n + m * m + max(2 * m, m * m)  # square path: first 2n only
 
 
 def simplified_state(nb: int, nv: int, damping2: float, kp: float, kv: float,

@@ -219,3 +219,18 @@ def test_bench_command_quick_writes_json_and_png(tmp_path, capsys):
 def test_bench_command_rejects_bad_arm_count(capsys):
     assert main(["bench", "--quick", "--max-arms", "0"]) == 2
     assert "--max-arms" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("m", [1, 3, 6, 8, 9, 12])
+def test_least_norm_condition_number(m):
+    rng = np.random.default_rng(m)
+    a = rng.standard_normal((m, m + 2))
+    r = rng.standard_normal(m)
+    x = np.empty(m + 2)
+    cond = kernels.solve_least_norm(a, r.copy(), 0.0, np.empty((m, m)), x)
+    exact = np.sqrt(np.linalg.cond(a @ a.T, 1))
+    assert np.allclose(a @ x, r, atol=1e-10) and np.allclose(x, np.linalg.pinv(a) @ r)
+    if m <= kernels.EXACT_NORM_MAX:  # computed exactly
+        assert cond == pytest.approx(exact, rel=1e-9)
+    else:  # Hager's estimate: a lower bound, usually close
+        assert exact / 3 <= cond <= exact * (1 + 1e-9)
