@@ -234,3 +234,16 @@ def test_least_norm_condition_number(m):
         assert cond == pytest.approx(exact, rel=1e-9)
     else:  # Hager's estimate: a lower bound, usually close
         assert exact / 3 <= cond <= exact * (1 + 1e-9)
+
+
+@pytest.mark.parametrize(("m", "n"), [(1, 1), (3, 7), (6, 7), (5, 9), (7, 7)])
+def test_least_norm_count_is_what_the_kernel_does(m, n):
+    rng = np.random.default_rng(m * n)
+    a = rng.standard_normal((m, n))
+    b = rng.standard_normal(m)
+    counted = opcount.least_norm_solve(a, b)
+    assert counted.ops == opcount.least_norm_count(m, n) and counted.sqrt == m
+    x = np.empty(n)
+    kernels.solve_least_norm(a, b.copy(), 0.0, np.empty((m, m)), x)
+    assert np.allclose(counted.x, x, atol=1e-12)
+    assert opcount.paper_convention(opcount.least_norm_count(6, 7)) == 574

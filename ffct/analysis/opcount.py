@@ -80,6 +80,8 @@ __all__ = [
     "gaussian_elimination_solve",
     "inverse_multiply_count",
     "inverse_multiply_solve",
+    "least_norm_count",
+    "least_norm_solve",
     "lu_solve",
     "lu_solve_count",
     "paper_comparison",
@@ -1071,6 +1073,97 @@ def block_diagonal_count(sizes: Sequence[int]) -> OpCount:
     if len(sizes) == 0:
         raise ValueError("block_diagonal_count needs at least one block size")
     return sum((gaussian_elimination_count(n) for n in sizes), OpCount())
+
+
+def least_norm_solve(a: ArrayLike, b: ArrayLike) -> CountedSolve:
+    """Least-norm solution ``x = A^T (A A^T)^-1 b`` of a wide system, as ffct's kernel does it.
+
+    The operations of :func:`ffct.kernels.solve_least_norm_work` (the simplified
+    controller's arm blocks with fewer task rows than joints): the Gram matrix on one
+    triangle (``m (m + 1) / 2`` dot products of ``n`` terms), Cholesky with one
+    reciprocal square root per column (the factor keeps reciprocal diagonals, so
+    the triangular solves multiply), forward and back substitution, then
+    ``x = A^T y``. The kernel's condition number is not counted.
+
+    Args:
+        a: ``m x n`` matrix with ``1 <= m <= n`` and full row rank.
+        b: Right-hand side, shape ``(m,)``.
+
+    Returns:
+        The solution, the executed counts (:func:`least_norm_count`) and ``m``
+        square roots.
+
+    Raises:
+        ValueError: If the shapes are wrong.
+        numpy.linalg.LinAlgError: If ``A A^T`` is not positive definite.
+    """
+    a_arr = np.asarray(a, dtype=float)
+    b_arr = np.asarray(b, dtype=float)
+    if a_arr.ndim != 2 or not 1 <= a_arr.shape[0] <= a_arr.shape[1] or b_arr.shape != (
+            a_arr.shape[0],):
+        raise ValueError(f"need a wide m x n matrix (m <= n) and b of shape (m,), got "
+                         f"{a_arr.shape} and {b_arr.shape}")
+    m, n = a_arr.shape
+    tally = OpTally()
+    am = _wrap(a_arr, tally)
+    y = [tally.variable(float(v)) for v in b_arr]
+    g: _Matrix = [[STRUCTURAL_ZERO] * m for _ in range(m)]
+    for i in range(m):
+        for j in range(i + 1):
+            g[i][j] = _dot(am[i], am[j])
+    inv: list[CountingScalar] = []
+    for j in range(m):  # Cholesky, lower triangle, reciprocal diagonal
+        d = g[j][j]
+        for k in range(j):
+            d = d - g[j][k] * g[j][k]
+        if d.value <= 0.0:
+            raise np.linalg.LinAlgError(f"A A^T is not positive definite (pivot {j})")
+        inv.append(STRUCTURAL_ONE / d.sqrt())
+        for i in range(j + 1, m):
+            t = g[i][j]
+            for k in range(j):
+                t = t - g[i][k] * g[j][k]
+            g[i][j] = t * inv[j]
+    for i in range(m):  # L z = b
+        t = y[i]
+        for k in range(i):
+            t = t - g[i][k] * y[k]
+        y[i] = t * inv[i]
+    for i in reversed(range(m)):  # L^T w = z
+        t = y[i]
+        for k in range(i + 1, m):
+            t = t - g[k][i] * y[k]
+        y[i] = t * inv[i]
+    x = [_dot([am[i][k] for i in range(m)], y) for k in range(n)]
+    return CountedSolve(np.array([c.value for c in x]), tally.ops, sqrt=tally.sqrt)
+
+
+def least_norm_count(m: int, n: int) -> OpCount:
+    """Exact counts of :func:`least_norm_solve` (plus ``m`` square roots).
+
+    Gram ``m (m + 1) / 2`` dots of ``n``; Cholesky ``(m^3 - m) / 6`` multiplies and
+    subtracts, ``m (m - 1) / 2`` multiplies by a reciprocal and ``m`` divisions;
+    two substitutions ``m (m - 1)`` multiplies and subtracts and ``2 m`` multiplies;
+    ``A^T y`` ``n`` dots of ``m``.
+
+    Args:
+        m: Rows, >= 1.
+        n: Columns, >= m.
+
+    Returns:
+        The exact count.
+
+    Raises:
+        ValueError: If ``m`` or ``n`` is not a positive integer, or ``m > n``.
+    """
+    _check_size("m", m)
+    _check_size("n", n)
+    if m > n:
+        raise ValueError(f"m ({m}) must not exceed n ({n})")
+    chol = (m**3 - m) // 6
+    return (_dots(m * (m + 1) // 2, n) + _dots(n, m)
+            + OpCount(mul=chol + _tri(m) + m * (m - 1) + 2 * m, div=m,
+                      sub=chol + m * (m - 1)))
 
 
 # --------------------------------------------------------------------------------------

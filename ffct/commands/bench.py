@@ -19,7 +19,7 @@ def _configure_bench(p: argparse.ArgumentParser) -> None:
     p.add_argument("--max-arms", type=int, default=14,
                    help="largest k of the scaling family in full mode (default 14: n = 104)")
     p.add_argument("--repeats", type=int, default=None,
-                   help="repetitions per case (default 15, quick 3)")
+                   help="repetitions per case (default 31, quick 3)")
     p.add_argument("--no-mujoco", action="store_true", help="skip the MuJoCo baseline")
     p.add_argument("--no-plot", action="store_true", help="do not draw the scaling plot")
 
@@ -33,6 +33,11 @@ def _opcount_section() -> tuple[str, dict[str, object]]:
         ops = opcount.gaussian_elimination_count(n, reciprocal_pivots=True)
         kernel.append({"n": n, "paper_convention": opcount.paper_convention(ops),
                        "ops": asdict(ops)})
+    blocks = []
+    for kind, m in (("position", 3), ("pose", 6)):
+        ops = opcount.least_norm_count(m, 7)
+        blocks.append({"task": kind, "shape": [m, 7], "paper_convention": opcount.paper_convention(
+            ops), "ops": asdict(ops)})
     inertial = opcount.velocity_term_cost()
     body = opcount.velocity_term_cost(formulation="body")
     lines = [
@@ -43,6 +48,10 @@ def _opcount_section() -> tuple[str, dict[str, object]]:
         "ffct's kernels factor with reciprocal pivots (n divisions, then multiplies): "
         + ", ".join(f"n={k['n']}: {k['paper_convention']}" for k in kernel)
         + " in the paper's convention, plus an O(n^2) condition estimate per solve.",
+        "The simplified controller's arm blocks on a 7-DoF arm are redundant: least norm via "
+        "the Gram matrix and Cholesky, "
+        + ", ".join(f"{b['task']} {b['shape'][0]} x 7: {b['paper_convention']}" for b in blocks)
+        + " per arm in the same convention (the paper counts a square 7 x 7 solve, 322).",
         f"Body-angular-velocity terms of the planar kinematics + inverse dynamics (paper: 47 "
         f"of 265): {inertial.delta.total} of {inertial.with_velocity.ops.total} (inertial-"
         f"frame recursion), {body.delta.total} of {body.with_velocity.ops.total} (body-frame "
@@ -52,6 +61,7 @@ def _opcount_section() -> tuple[str, dict[str, object]]:
     payload = {
         "paper_comparison": [asdict(r) for r in rows],
         "ffct_kernel_lu": kernel,
+        "ffct_simplified_blocks": blocks,
         "velocity_terms": {
             "paper": {"extra": 47, "total": 265},
             "inertial": {"extra": inertial.delta.total,
@@ -76,7 +86,7 @@ def _bench(args: argparse.Namespace) -> int:
         repeats, target_s, stem = args.repeats or 3, 0.002, "bench-quick"
     else:
         cases = (*bench.NAMED_CASES, *bench.family_cases(range(1, args.max_arms + 1)))
-        repeats, target_s, stem = args.repeats or 15, 0.01, "bench"
+        repeats, target_s, stem = args.repeats or 31, 0.005, "bench"
     mujoco = bench.mujoco_available() and not args.no_mujoco
     text, counts = _opcount_section()
     print(text)
