@@ -107,24 +107,7 @@ def time_variants(variants: Mapping[str, Callable[[], object]], repeats: int = 1
     Returns:
         Per-variant timings and, if ``ratios_to``, median ratios to it.
     """
-    numbers = {}
-    for name, fn in variants.items():
-        fn()  # warm up (compiles kernels, fills caches)
-        t0 = time.perf_counter()
-        n = 0
-        while time.perf_counter() - t0 < target_s / 10:
-            fn()
-            n += 1
-        numbers[name] = max(1, int(n * 10 * target_s / max(time.perf_counter() - t0, 1e-9)
-                                   / 10))
-    samples: dict[str, list[float]] = {k: [] for k in variants}
-    for _ in range(repeats):
-        for name, fn in variants.items():
-            n = numbers[name]
-            t0 = time.perf_counter_ns()
-            for _ in range(n):
-                fn()
-            samples[name].append((time.perf_counter_ns() - t0) / n / 1e3)
+    samples, numbers = interleaved_samples(variants, repeats, target_s)
     timings = {}
     for name, s in samples.items():
         q1, med, q3 = _quartiles(s)
@@ -624,9 +607,10 @@ _SHORT = {"simplified": "simplified", "full-augmented": "full-aug", "full-struct
 
 def format_suite_table(rows: Sequence[SuiteRow], stage: str = "step",
                        markdown: bool = False) -> str:
-    """Median time [us] per variant and, in parentheses, its same-run ratio to simplified.
+    """Median time [us] per variant, its spread and its same-run ratio to simplified.
 
-    ``stage="step"`` also shows the simplified step over its floor.
+    The spread is half the interquartile range over repetitions, relative to the
+    median. ``stage="step"`` also shows the simplified step over its floor.
     """
     variants = [v for v in SUITE_VARIANTS if any(f"{stage}:{v}" in r.timings for r in rows)]
     head = ["robot", "n", "tasks", *[_SHORT[v] for v in variants]]
@@ -637,8 +621,8 @@ def format_suite_table(rows: Sequence[SuiteRow], stage: str = "step",
         cells = [r.robot, str(r.nv), f"{r.kind} x{r.arms}"]
         for v in variants:
             t = r.timings.get(f"{stage}:{v}")
-            cells.append("-" if t is None else
-                         f"{t.median:.1f} ({r.ratios[f'{stage}:{v}']:.2f}x)")
+            cells.append("-" if t is None else f"{t.median:.1f} \u00b1{100 * t.spread / 2:.0f}% "
+                         f"({r.ratios[f'{stage}:{v}']:.2f}x)")
         if stage == "step":
             cells += [f"{r.timings['floor:simplified'].median:.1f}",
                       f"{r.floor_ratios['simplified']:.2f}"]

@@ -93,7 +93,8 @@ def _bench(args: argparse.Namespace) -> int:
     print()
     rows = bench.run_suite(cases, repeats, target_s, mujoco=mujoco)
     named = [r for r in rows if not r.family] + [r for r in rows if r.family]
-    print("Whole control step, median us per call (ratio to the simplified step, same run):")
+    print("Whole control step, median us per call, +-half the interquartile range, "
+          "(ratio to the simplified step, same run):")
     print(bench.format_suite_table(named, "step"))
     print()
     print("Jacobian-solve stage alone, median us (ratio to the simplified stage):")
@@ -124,5 +125,9 @@ def _bench(args: argparse.Namespace) -> int:
     path = bench.write_json(out / f"{stem}.json", payload)
     print(f"wrote {path}")
     if not args.no_plot:
-        print(f"wrote {bench.plot_scaling(rows, out / f'{stem}_scaling.png')}")
+        try:
+            print(f"wrote {bench.plot_scaling(rows, out / f'{stem}_scaling.png')}")
+        except ImportError:
+            print("no plot: matplotlib is not installed (pip install 'ffct[plot]')",
+                  file=sys.stderr)
     return 0
