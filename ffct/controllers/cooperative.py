@@ -505,46 +505,51 @@ class CooperativeSimplifiedController(SimplifiedController):
         self.closure_dim = c
         rows = np.arange(m + c, dtype=np.int64)
         cols = np.arange(nb, nv, dtype=np.int64)
-        # the closure couples the arms: one block, every joint column
+        # the closure couples the arms: one block, every joint column (the parent's
+        # per-arm blocks and their kernel state are not used)
         self.blocks = (Block((0,), rows, cols),)
-        self._index = kernels.steps_index([kernels.block_index(rows, rows, cols)])
-        self._start = int(self._index[1])
-        self._has_unused = False
-        self._object = (self.tasks[0].frame_id, self.tasks[0].row_sel)
-        self._closure_sel = list(system.closure_rows)
+        self._xref = np.zeros(nv)  # the base writes the posture error here
+        fid = self.tasks[0].frame_id
+        self._object_plan = (fid, kernels.block_index(self.tasks[0].rows, range(m), []), 0)
+        self._closure_plan = (kernels.block_index(system.closure_rows, range(c), []), m)
+        self._zero_closure = np.zeros(c)
         self._hand, self._site = system.closing_frame_id, system.site_frame_id
-        self._jac = np.zeros((m + c, nv))
-        self._djac = np.zeros((m + c, nv))
-        self._desired = np.zeros(m + c)
+        self._rows_all = np.zeros((m + c, nv))
+        self._rhs_all = np.zeros(m + c)
+        self._a_joint = np.zeros((m + c, nv - nb))
+        self._b_joint = np.zeros(m + c)
         self._jc = np.zeros((6, nv))
 
     def _accelerations(self, q: np.ndarray, v: np.ndarray, desired: np.ndarray,
                        body_accel: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray,
                                                                       float]:
-        model, data, jac, djac = self.model, self.data, self._jac, self._djac
-        m = self.task_dim
+        model, data, aug, rhs = self.model, self.data, self._rows_all, self._rhs_all
+        nb = self.nb
         # Eq. (11): Jacobians and J-dot at the full state, body velocity included
         _joint_jacobians_dot(model, data, q, v)
-        fid, sel = self._object
-        jac[:m] = _frame_jacobian(model, data, fid, LWA)[sel]
-        djac[:m] = _frame_jacobian_dot(model, data, fid, LWA)[sel]
+        fid, index, offset = self._object_plan
+        _gather_task(_frame_jacobian(model, data, fid, LWA),
+                     _frame_jacobian_dot(model, data, fid, LWA), v, desired, index, offset,
+                     aug, rhs)
         jc = _frame_jacobian(model, data, self._hand, LWA)
         jc -= _frame_jacobian(model, data, self._site, LWA)
         djc = _frame_jacobian_dot(model, data, self._hand, LWA)
         djc -= _frame_jacobian_dot(model, data, self._site, LWA)
-        jac[m:] = jc[self._closure_sel]
-        djac[m:] = djc[self._closure_sel]
+        index, offset = self._closure_plan
+        _gather_task(jc, djc, v, self._zero_closure, index, offset, aug, rhs)
         self._jc = jc
-        self._desired[:m] = desired
         qdd = np.zeros(self.nv)
-        if body_accel is None:
-            self._state[3] = 0.0  # Eq. (9): zero body acceleration
-        else:  # Eq. (13): a known body acceleration, a constant for the arms
-            self._state[4: 4 + self.nb] = qdd[: self.nb] = self._body_accel(body_accel)
-            self._state[3] = 1.0
-        # Eq. (12) with the closure rows: [J_o; J_c] over the joint columns
-        cond = kernels.simplified_block(jac, djac, v, self._desired, self._index, self._start,
-                                        self._state, qdd)
+        a_joint, b_joint = self._a_joint, self._b_joint
+        a_joint[:] = aug[:, nb:]
+        b_joint[:] = rhs
+        if body_accel is not None:  # Eq. (13): a known body acceleration, a constant
+            qdd[:nb] = self._body_accel(body_accel)
+            b_joint -= aug[:, :nb] @ qdd[:nb]
+        # Eq. (9) otherwise: zero body acceleration. Eq. (12) with the closure rows:
+        # [J_o; J_c] over the joint columns (LU if square, else least change from the
+        # posture acceleration)
+        cond = kernels.dense_solve(a_joint, b_joint, v[nb:], self._params, self._xref[nb:],
+                                   qdd[nb:])
         return qdd, v, cond
 
     def compute(self, q: np.ndarray, v: np.ndarray, desired_accel: np.ndarray,
