@@ -184,3 +184,30 @@ def test_simulate_command_writes_logs_metrics_and_figures(tmp_path, capsys):
     metrics = json.loads((out / "metrics.json").read_text())
     assert set(metrics) >= {"full", "simplified", "claim"}
     assert main(["simulate", "--scenario", "warp", "--out", str(out)]) == 2
+
+
+@pytest.mark.parametrize("robot", ["planar-two-arm", "spacecraft-dual-7dof"])
+def test_cooperative_scenario_tracks_the_object_and_keeps_the_grasp(robot):
+    res = run_scenario("cooperative", robot, "simplified", 4.0)
+    system = res.setup.plant.system
+    closure = max(np.abs(system.closure_error(q)).max() for q in res.log.q)
+    assert closure < 1e-8  # the grasp holds (Baumgarte on the constraint dynamics)
+    assert res.metrics.position["object (circle)"]["x"].max < 1e-4  # [m]
+    assert res.metrics.orientation["object (circle)"].max < 1e-3  # [rad]: orientation held
+    assert res.metrics.momentum_drift[0] < 1e-9 and res.metrics.momentum_drift[1] < 1e-9
+    travel = np.ptp(res.log.position[:, 0, :], axis=0).max()
+    assert travel > 0.05  # it really moved the object around (circle radius 0.05 m)
+
+
+def test_cooperative_claim_and_passive_pin_without_springs():
+    c = compare_model_errors("cooperative", "planar-two-arm", duration=5.0)
+    assert c.holds and 0 < c.simplification_effect < c.mass_error_effect
+    res = run_scenario("cooperative", "planar-two-arm", "full", 2.0, combine("springs"))
+    assert res.setup.passive  # the two point grasps leave a passive pin joint ...
+    dist = JointDisturbance(res.setup.plant.robot, combine("springs"), res.log.q[0],
+                            np.array(res.setup.passive))
+    q = res.log.q[-1]
+    v = res.log.v[-1]
+    assert np.all(dist.torque(q, v)[np.array(res.setup.passive) - 3] == 0.0)  # ... unsprung
+    with pytest.raises(ffct.ConfigurationError, match="cooperative scenario runs full"):
+        run_scenario("cooperative", "planar-two-arm", "no-body-velocity", 1.0)

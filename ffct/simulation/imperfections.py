@@ -208,10 +208,11 @@ class JointDisturbance:
     """Spring and friction torques of the plant's joints (wiring and tubing).
 
     ``tau_dist = -k (q - q0) - c qdot - f tanh(qdot / 0.01)`` on every actuated
-    joint, about the angles ``q0`` at the start of the run.
+    joint (not on ``passive`` ones), about the angles ``q0`` at the start of the run.
     """
 
-    def __init__(self, robot: Robot, imperfections: Imperfections, q0: np.ndarray) -> None:
+    def __init__(self, robot: Robot, imperfections: Imperfections, q0: np.ndarray,
+                 passive: np.ndarray | None = None) -> None:
         self.nb = robot.body_nv
         self.robot = robot
         self.k = imperfections.spring
@@ -219,9 +220,13 @@ class JointDisturbance:
         self.f = imperfections.coulomb
         self.q0 = q0.copy()
         self.active = bool(self.k or self.c or self.f)
+        # joints without wiring (a grasp's passive pin) get no spring or friction
+        self.mask = np.ones(robot.n_joints)
+        if passive is not None and len(passive):
+            self.mask[np.asarray(passive) - self.nb] = 0.0
 
     def torque(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Disturbance torques (n_joints,) at the state ``(q, v)``."""
         dq = pin.difference(self.robot.model, self.q0, q)[self.nb:]
         w = v[self.nb:]
-        return -self.k * dq - self.c * w - self.f * np.tanh(w / 0.01)
+        return self.mask * (-self.k * dq - self.c * w - self.f * np.tanh(w / 0.01))

@@ -13,6 +13,7 @@ Matplotlib is imported lazily with the Agg backend (no display needed); it is th
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -44,14 +45,18 @@ def _axes_of(log: SimulationLog) -> list[int]:
 def plot_tracking(log: SimulationLog, path: str | Path, title: str = "") -> Path:
     """Commanded (dotted) and actual (solid) coordinates, and the body path (Figs. 6, 9).
 
-    One column per monitored frame (x, y and, in 3D, z against time) and one for the
-    body's x-y path relative to its start [mm].
+    One column per monitored frame (x, y and, in 3D, z against time, plus the
+    orientation when it is tracked: the angle about z in the plane, the error angle
+    in 3D) and one for the body's x-y path relative to its start [mm].
     """
     plt = _pyplot()
     axes_idx = _axes_of(log)
+    planar = len(axes_idx) == 2
     k = len(log.labels)
-    fig, axs = plt.subplots(len(axes_idx), k + 1, figsize=(4.2 * (k + 1), 2.4 * len(axes_idx)),
-                            squeeze=False, sharex="col")
+    rotated = [np.all(np.isfinite(log.reference_rotation[:, j])) for j in range(k)]
+    n_rows = len(axes_idx) + (1 if any(rotated) else 0)
+    fig, axs = plt.subplots(n_rows, k + 1, figsize=(4.2 * (k + 1), 2.3 * n_rows),
+                            squeeze=False)
     for j, label in enumerate(log.labels):
         for r, a in enumerate(axes_idx):
             ax = axs[r, j]
@@ -62,8 +67,21 @@ def plot_tracking(log: SimulationLog, path: str | Path, title: str = "") -> Path
             ax.ticklabel_format(axis="y", useOffset=False)
             if r == 0:
                 ax.set_title(label, fontsize=10)
-            if r == len(axes_idx) - 1:
-                ax.set_xlabel("t [s]")
+        if rotated[j]:
+            ax = axs[len(axes_idx), j]
+            if planar:  # the angle about z, commanded and actual
+                ax.plot(log.t, np.degrees(log.reference_rotation[:, j, 2]), ":", color="k",
+                        lw=1.4)
+                ax.plot(log.t, np.degrees(log.rotation[:, j, 2]), "-", color="C0", lw=1.0)
+                ax.set_ylabel("theta [deg]")
+            else:
+                angle = np.linalg.norm(log.rotation_error[:, j], axis=1)
+                ax.plot(log.t, np.degrees(angle), "-", color="C0", lw=1.0)
+                ax.set_ylabel("orientation error [deg]")
+            ax.ticklabel_format(axis="y", useOffset=False)
+        elif any(rotated):
+            axs[len(axes_idx), j].axis("off")
+        axs[n_rows - 1, j].set_xlabel("t [s]")
         axs[0, j].legend(fontsize=8, loc="best")
     ax = axs[0, k]
     body_mm = 1e3 * (log.body_position - log.body_position[0])
@@ -72,10 +90,10 @@ def plot_tracking(log: SimulationLog, path: str | Path, title: str = "") -> Path
     ax.set_title("body x-y path from its start (actual)", fontsize=10)
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
-    ax.axis("equal")
-    for r in range(1, len(axes_idx)):
+    ax.set_aspect("equal", adjustable="datalim")
+    for r in range(1, n_rows):
         axs[r, k].axis("off")
-    fig.suptitle(title or _title(log), fontsize=11)
+    fig.suptitle(textwrap.fill(title or _title(log), 110), fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
 
@@ -115,7 +133,8 @@ def plot_error_comparison(logs: Mapping[str, SimulationLog], path: str | Path,
     imp = meta.get("imperfections")
     if imp and imp != "none":
         context += f" [{imp}]"
-    fig.suptitle(title or f"{first.labels[monitor]}: position error ({context})", fontsize=10)
+    fig.suptitle(textwrap.fill(title or f"{first.labels[monitor]}: position error ({context})",
+                               90), fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
 
@@ -125,10 +144,12 @@ def plot_snapshots(log: SimulationLog, robot: Robot, path: str | Path, count: in
     """The robot seen from above at ``count`` instants, with endpoint paths (Figs. 5, 8).
 
     Links are drawn as segments between consecutive joint origins of each arm and the
-    endpoint; the body as the polygon of its arm mounts around its origin.
+    endpoint; the body as the polygon of its arm mounts around its origin; in the
+    cooperative scenario the object as a bar between the hands.
     """
     plt = _pyplot()
     model, data = robot.model, robot.model.createData()
+    held = log.meta.get("scenario") == "cooperative"
     fig, ax = plt.subplots(figsize=(6.0, 6.0))
     picks = np.linspace(0, log.t.size - 1, count).round().astype(int)
     for n, i in enumerate(picks):
@@ -145,6 +166,10 @@ def plot_snapshots(log: SimulationLog, robot: Robot, path: str | Path, count: in
         if mounts:
             poly = np.array([body, *mounts, body])[:, :2]
             ax.plot(poly[:, 0], poly[:, 1], "-", color=(0.6, 0.1, 0.1, shade), lw=1.2)
+        if held and len(robot.arms) >= 2:  # the grasped object, between the hands
+            hands = np.array([data.oMf[a.endpoint_id].translation for a in robot.arms[:2]])
+            ax.plot(hands[:, 0], hands[:, 1], "-", color=(0.2, 0.6, 0.2, shade), lw=4.0,
+                    solid_capstyle="round")
         ax.plot(body[0], body[1], "s", color=(0.6, 0.1, 0.1, shade), ms=4)
     for j, label in enumerate(log.labels):
         ax.plot(log.reference_position[:, j, 0], log.reference_position[:, j, 1], ":",
@@ -155,7 +180,8 @@ def plot_snapshots(log: SimulationLog, robot: Robot, path: str | Path, count: in
     ax.set_ylabel("y [m]")
     ax.axis("equal")
     ax.legend(fontsize=8, loc="best")
-    ax.set_title(title or _title(log) + " (from above; dotted: commanded)", fontsize=10)
+    ax.set_title(textwrap.fill(title or _title(log) + " (from above; dotted: commanded)", 70),
+                 fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
 

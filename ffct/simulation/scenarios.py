@@ -76,6 +76,7 @@ class Setup:
     q0: np.ndarray
     v0: np.ndarray
     settle: float
+    passive: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -148,8 +149,9 @@ def register(scenario: Scenario) -> None:
 def _load_optional() -> None:
     try:  # the cooperative scenario lives with the cooperative controllers
         import ffct.simulation.cooperative_scenario  # noqa: F401
-    except ImportError:
-        pass
+    except ModuleNotFoundError as exc:  # only if that module itself is missing
+        if exc.name != "ffct.simulation.cooperative_scenario":
+            raise
 
 
 def scenario(name: str) -> Scenario:
@@ -214,7 +216,8 @@ def run_scenario(name: str, robot: str = "planar-two-arm", controller: str = "fu
     settings = SimulationSettings(duration, base.physics_rate, base.control_rate,
                                   base.integrator)
     setup = sc.build(robot, controller, imp, pd or TaskSpacePD())
-    sim = Simulator(setup.plant, setup.tracker.step, setup.monitors, imp)
+    sim = Simulator(setup.plant, setup.tracker.step, setup.monitors, imp,
+                    passive=setup.passive)
     meta = {"scenario": name, "robot": robot, "controller": controller,
             "label": f"{name}/{robot}/{controller}"}
     log = sim.run(setup.q0, setup.v0, settings, progress=progress, meta=meta)
@@ -407,7 +410,10 @@ def report_section(ctx: object) -> object:
                   f"{fmt(1e3 * dual.mass_error_effect, 4)} mm",
                   "holds" if dual.holds else "does not hold")
     _load_optional()
-    coop = SCENARIOS.get("cooperative")
-    if coop is not None and hasattr(coop, "report_rows"):
-        text += ["", *coop.report_rows(ctx)]  # type: ignore[attr-defined]
+    if "cooperative" in SCENARIOS:
+        from ffct.simulation.cooperative_scenario import report_text
+
+        more, more_files = report_text(ctx, duration)
+        text += ["", *more]
+        files += more_files
     return SectionOutput("\n".join(text), tuple(files))

@@ -217,6 +217,8 @@ class Metrics:
     Attributes:
         position: ``{label: {"x": AxisMetrics, "y": ..., "z": ...}}`` for monitors
             with a reference.
+        orientation: ``{label: AxisMetrics}`` of the orientation error angle [rad]
+            (the norm of ``log3(R R_ref^T)``) for monitors with a reference rotation.
         settle: Start of the evaluation window [s].
         momentum_drift: Largest change of linear [kg m/s] and angular [kg m^2/s]
             momentum over the run.
@@ -229,6 +231,7 @@ class Metrics:
     """
 
     position: dict[str, dict[str, AxisMetrics]]
+    orientation: dict[str, AxisMetrics]
     settle: float
     momentum_drift: tuple[float, float]
     momentum_scale: tuple[float, float]
@@ -262,11 +265,19 @@ def compute_metrics(log: SimulationLog, settle: float, wall_time: float) -> Metr
             axes[axis] = AxisMetrics(float(np.sqrt(np.mean(e**2))), float(np.abs(e).max()),
                                      float(e.max() - e.min()))
         position[label] = axes
+    orientation: dict[str, AxisMetrics] = {}
+    rot_err = log.rotation_error
+    for j, label in enumerate(log.labels):
+        if np.all(np.isfinite(log.reference_rotation[window, j])):
+            angle = np.linalg.norm(rot_err[window, j], axis=1)
+            orientation[label] = AxisMetrics(float(np.sqrt(np.mean(angle**2))),
+                                             float(angle.max()),
+                                             float(angle.max() - angle.min()))
     dh = log.momentum - log.momentum[0]
     drift = (float(np.abs(dh[:, :3]).max()), float(np.abs(dh[:, 3:]).max()))
     scale = (float(np.abs(log.momentum[:, :3]).max()), float(np.abs(log.momentum[:, 3:]).max()))
     duration = float(log.t[-1] - log.t[0])
-    return Metrics(position, settle, drift, scale, float(log.energy.max()),
+    return Metrics(position, orientation, settle, drift, scale, float(log.energy.max()),
                    float(log.work[-1]), wall_time,
                    duration / wall_time if wall_time > 0 else math.inf)
 
@@ -284,12 +295,14 @@ class Simulator:
             :meth:`Imperfections.controller_robot`).
         body_wrench: Optional ``f(t, result) -> wrench`` on the body (thrusters), in
             the body frame; default none.
+        passive: v indices of unactuated joints (a grasp's pin): no springs or
+            friction there.
     """
 
     def __init__(self, plant: Plant, control: ControlLaw, monitors: Sequence[Monitor] = (),
                  imperfections: Imperfections | None = None,
-                 body_wrench: Callable[[float, ControlResult], np.ndarray] | None = None
-                 ) -> None:
+                 body_wrench: Callable[[float, ControlResult], np.ndarray] | None = None,
+                 passive: Sequence[int] = ()) -> None:
         self.plant = plant
         self.control = control
         self.imperfections = imperfections or Imperfections()
@@ -299,6 +312,7 @@ class Simulator:
         self._monitor_ids = [robot.frame_id(m.frame) for m in self.monitors]
         self.sensor = Sensor(robot, self.imperfections)
         self.body_wrench = body_wrench
+        self.passive = np.asarray(passive, dtype=int)
 
     def run(self, q0: np.ndarray, v0: np.ndarray, settings: SimulationSettings | None = None,
             progress: bool | Callable[[float], None] = False,
@@ -317,7 +331,7 @@ class Simulator:
         q = robot.check_q(q0, "q0").copy()
         v = robot.check_v(v0, "v0").copy()
         integrator = INTEGRATORS[settings.integrator](robot.model, robot.body_nv)
-        disturbance = JointDisturbance(robot, imp, q)
+        disturbance = JointDisturbance(robot, imp, q, self.passive)
         n_ctrl = int(round(settings.duration * settings.control_rate))
         dt, sub = settings.physics_dt, settings.substeps
         nb = robot.body_nv
