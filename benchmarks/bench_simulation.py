@@ -14,7 +14,11 @@ from ffct.simulation.simulator import SimulationSettings
 CASES = [("endpoint", "spacecraft-dual-7dof", "simplified"),
          ("endpoint", "spacecraft-dual-7dof", "full"),
          ("endpoint", "planar-two-arm", "simplified"),
-         ("endpoint", "planar-two-arm", "full")]
+         ("endpoint", "planar-two-arm", "full"),
+         ("cooperative", "spacecraft-dual-7dof", "simplified"),
+         ("cooperative", "spacecraft-dual-7dof", "full"),
+         ("cooperative", "planar-two-arm", "simplified"),
+         ("cooperative", "planar-two-arm", "full")]
 
 
 def main(argv: list[str] | None = None) -> int:
