@@ -147,54 +147,6 @@ def pinocchio_floor(controller: Controller, q: np.ndarray, v: np.ndarray) -> Cal
     return floor
 
 
-@dataclass(frozen=True)
-class StepRow:
-    """One robot and task set in the per-step benchmark.
-
-    Attributes:
-        robot: Catalog name.
-        nv: Number of generalized speeds.
-        tasks: Task labels.
-        timings: Variant name to timing [us per call].
-        ratios: Variant name to median ratio against the simplified step.
-        floor_ratio: Simplified step over its Pinocchio-call floor.
-    """
-
-    robot: str
-    nv: int
-    tasks: tuple[str, ...]
-    timings: dict[str, Timing] = field(repr=False)
-    ratios: dict[str, float]
-    floor_ratio: float
-
-
-def step_benchmark(robot_name: str, kind: str | None = None, repeats: int = 15,
-                   target_s: float = 0.01, seed: int = 0) -> StepRow:
-    """Time ``compute`` per step: simplified, full-order (both solves) and floors."""
-    from ffct import catalog
-    from ffct.tasks import endpoint_tasks
-
-    robot = catalog.load(robot_name)
-    rng = np.random.default_rng(seed)
-    q = catalog.ready_configuration(robot)
-    v = 0.3 * rng.standard_normal(robot.nv)
-    tasks = endpoint_tasks(robot, kind)
-    simplified = SimplifiedController(robot, tasks)
-    full = FullOrderController(robot, tasks)
-    structured = FullOrderController(robot, tasks, method="structured")
-    a = rng.standard_normal(simplified.task_dim)
-    variants = {
-        "simplified": lambda: simplified.compute(q, v, a),
-        "full-augmented": lambda: full.compute(q, v, a),
-        "full-structured": lambda: structured.compute(q, v, a),
-        "floor-simplified": pinocchio_floor(simplified, q, v),
-        "floor-full": pinocchio_floor(full, q, v),
-    }
-    timings, ratios = time_variants(variants, repeats, target_s, ratios_to="simplified")
-    floor_ratio = 1.0 / ratios["floor-simplified"]
-    return StepRow(robot_name, robot.nv, simplified.task_labels, timings, ratios, floor_ratio)
-
-
 def write_json(path: str | os.PathLike[str], payload: dict[str, object]) -> Path:
     """Write a benchmark result with the machine information; returns the path."""
     out = Path(path)
@@ -212,22 +164,6 @@ def write_json(path: str | os.PathLike[str], payload: dict[str, object]) -> Path
     out.write_text(json.dumps({"machine": machine_info(), **payload}, indent=2,
                               default=default) + "\n")
     return out
-
-
-def format_step_table(rows: Sequence[StepRow]) -> str:
-    """A readable table of per-step timings [us] and ratios to the simplified step."""
-    head = (f"{'robot':22s} {'nv':>3s} {'tasks':28s} {'simplified':>10s} {'floor':>7s} "
-            f"{'x floor':>7s} {'full-aug':>9s} {'ratio':>6s} {'full-str':>9s} {'ratio':>6s}")
-    lines = [head, "-" * len(head)]
-    for r in rows:
-        t = r.timings
-        lines.append(
-            f"{r.robot:22s} {r.nv:3d} {','.join(r.tasks)[:28]:28s} "
-            f"{t['simplified'].median:10.2f} {t['floor-simplified'].median:7.2f} "
-            f"{r.floor_ratio:7.2f} {t['full-augmented'].median:9.2f} "
-            f"{r.ratios['full-augmented']:6.2f} {t['full-structured'].median:9.2f} "
-            f"{r.ratios['full-structured']:6.2f}")
-    return "\n".join(lines)
 
 
 def _progress(msg: str) -> None:
@@ -688,3 +624,81 @@ def plot_scaling(rows: Sequence[SuiteRow], path: str | os.PathLike[str]) -> Path
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out
+
+
+def results_dir() -> Path:
+    """Where ``ffct bench`` writes its results: ``benchmarks/results/`` of the checkout."""
+    return Path(__file__).resolve().parent.parent / "benchmarks" / "results"
+
+
+def report_section(ctx: object) -> object:
+    """The benchmark section of ``ffct reproduce``: the last full ``ffct bench`` run.
+
+    Timing is not repeated here (a report must be quick and a timing is a property of
+    the machine): the section renders ``benchmarks/results/bench.json`` and its plot,
+    and checks the paper's savings claim against the operation counts and the times.
+    """
+    import shutil
+
+    from ffct.analysis import opcount
+    from ffct.report import SectionOutput, fmt, table
+
+    path = results_dir() / "bench.json"
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        rows = data["rows"]
+    except (OSError, ValueError, KeyError):
+        return SectionOutput(f"No benchmark results at `{path}`: run `make bench` (or `ffct "
+                             "bench`) to measure them, then rebuild the report.")
+    machine = data.get("machine", {})
+    versions = ", ".join(f"{k} {v}" for k, v in machine.get("versions", {}).items())
+    variants = ["simplified", "full-augmented", "full-structured", "generalized-jacobian",
+                "mujoco"]
+    body = []
+    for r in rows:
+        cells = [r["robot"], str(r["nv"]), f"{r['kind']} x{r['arms']}"]
+        for v in variants:
+            t = r["timings"].get(f"step:{v}")
+            cells.append("-" if t is None else
+                         f"{fmt(t['median'], 3)} ({fmt(r['ratios'][f'step:{v}'], 2)}x)")
+        cells.append(fmt(r["floor_ratios"]["simplified"], 2))
+        body.append(cells)
+    files = []
+    plot = results_dir() / "bench_scaling.png"
+    if plot.is_file():
+        target = ctx.path("bench_scaling.png")  # type: ignore[attr-defined]
+        shutil.copyfile(plot, target)
+        files.append(target)
+    dual = next((r for r in rows if r["nv"] == 20 and r["kind"] == "pose"), None)
+    counts = {row.case: row.paper_convention for row in opcount.paper_comparison()}
+    full20 = counts["3D, two 7-DoF arms, full order"]
+    simp20 = counts["3D, two 7-DoF arms, simplified, decoupled"]
+    text = [f"From `benchmarks/results/bench.json` (`{data.get('mode', 'full')}` run of `ffct "
+            f"bench` on {machine.get('date', '?')}, {machine.get('cpu', '?')}, "
+            f"{machine.get('cores', '?')} cores, {versions}): median microseconds per control "
+            "step and, in parentheses, the ratio to the simplified step measured in the same "
+            "run; the last column is the simplified step over the summed time of the "
+            "Pinocchio calls it makes.", "",
+            table(["robot", "n", "tasks", "simplified", "full (augmented)",
+                   "full (structured)", "generalized Jacobian", "MuJoCo",
+                   "simplified / floor"], body)]
+    if dual is not None:
+        stage = {v: dual["timings"][f"stage:{v}"]["median"] for v in variants
+                 if f"stage:{v}" in dual["timings"]}
+        op_ratio = full20 / simp20
+        time_ratio = stage["full-augmented"] / stage["simplified"]
+        text += ["", f"The paper's savings at n = 20: {full20} against {simp20} operations for "
+                 f"the Jacobian solve ({fmt(op_ratio, 2)}x, our count). Measured, the solve "
+                 f"stage takes {fmt(stage['full-augmented'], 3)} us (augmented, a KKT system "
+                 f"since 12 pose rows leave 14 joint columns redundant) against "
+                 f"{fmt(stage['simplified'], 3)} us ({fmt(time_ratio, 2)}x), and the whole "
+                 f"step {fmt(dual['ratios']['step:full-augmented'], 2)}x: Pinocchio's "
+                 "kinematics and inverse dynamics, common to both, dilute the saving."]
+        ctx.claim("an order of magnitude saving in the Jacobian solve (n = 20)",  # type: ignore
+                  "6132 vs 644 operations", f"{full20} vs {simp20} operations; solve "
+                  f"{fmt(time_ratio, 2)}x, step {fmt(dual['ratios']['step:full-augmented'], 2)}x"
+                  " in time", "holds for operations, in part in time")
+    if files:
+        text += ["", "Step time against n for the scaling family (log-log): "
+                 "`bench_scaling.png`."]
+    return SectionOutput("\n".join(text), tuple(files))

@@ -19,8 +19,7 @@ simulation of issue 5, the benchmark suite of issue 7) takes one of two forms:
    it: the cooperative slot in ``ffct.controllers.cooperative``, the simulation slot
    in ``ffct.simulation.scenarios``, the benchmark slot in ``ffct.bench``. Until the
    module exists (or defines the hook) the slot writes one sentence saying which
-   component will provide it; the benchmark slot meanwhile renders
-   ``benchmarks/results/step.json`` if present.
+   component will provide it.
 2. Or register a function in :mod:`ffct.report_sections` (where the shipped
    sections live) with ``@section(key, title, order)``; a section registered with
    the key of a slot replaces the slot, whichever is registered first.

@@ -8,11 +8,9 @@ at the end with :func:`ffct.report.delegated_section`.
 
 from __future__ import annotations
 
-import json
 import math
 import platform
 import time
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -798,45 +796,6 @@ def _opcounts(ctx: ReportContext) -> SectionOutput:
     return SectionOutput("\n".join(text))
 
 
-def _benchmark_results_dir() -> Path:
-    return Path(__file__).resolve().parent.parent / "benchmarks" / "results"
-
-
-def _step_benchmark(ctx: ReportContext) -> SectionOutput | None:
-    """Render ``benchmarks/results/step.json`` (written by ``ffct.bench.write_json``)."""
-    path = _benchmark_results_dir() / "step.json"
-    if not path.is_file():
-        return None
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-        rows = []
-        for r in data["rows"]:
-            t = r["timings"]
-            rows.append((r["robot"], r["nv"], ", ".join(r["tasks"]),
-                         fmt(t["simplified"]["median"], 2), fmt(t["full-augmented"]["median"], 2),
-                         fmt(r["ratios"]["full-augmented"], 2),
-                         fmt(t["full-structured"]["median"], 2),
-                         fmt(r["ratios"]["full-structured"], 2), fmt(r["floor_ratio"], 2)))
-        machine = data.get("machine", {})
-    except (OSError, ValueError, KeyError, TypeError):
-        return None
-    versions = ", ".join(f"{k} {v}" for k, v in machine.get("versions", {}).items())
-    text = [
-        f"Per-step controller timings from `{path.relative_to(path.parents[2])}` "
-        f"({data.get('unit', 'us per call')}; measured {machine.get('date', '?')} on "
-        f"{machine.get('cpu', '?')}, {machine.get('cores', '?')} cores, {versions}; "
-        "re-measure with `python benchmarks/bench_step.py`). Ratios are to the simplified "
-        "step, measured in the same run.",
-        "",
-        table(["robot", "nv", "tasks", "simplified", "full (augmented)", "ratio",
-               "full (structured)", "ratio", "simplified / its Pinocchio floor"], rows),
-        "",
-        "The full benchmark suite (Jacobian-solve stage, baselines, scaling with n) is "
-        "`ffct bench`'s, the benchmark component's, not yet part of this installation.",
-    ]
-    return SectionOutput("\n".join(text))
-
-
 @section("reproducibility", "How this report was made", 99)
 def _reproducibility(ctx: ReportContext) -> SectionOutput:
     from ffct import __version__
@@ -877,4 +836,4 @@ delegated_section(
 delegated_section(
     "benchmarks", "Benchmark timings", 95, ("ffct.bench",),
     "Benchmark timings will come from `ffct bench` (the benchmark suite writes its results "
-    "to `benchmarks/results/`); no results file was found.", fallback=_step_benchmark)
+    "to `benchmarks/results/`).")

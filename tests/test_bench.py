@@ -247,3 +247,23 @@ def test_least_norm_count_is_what_the_kernel_does(m, n):
     kernels.solve_least_norm(a, b.copy(), 0.0, np.empty((m, m)), x)
     assert np.allclose(counted.x, x, atol=1e-12)
     assert opcount.paper_convention(opcount.least_norm_count(6, 7)) == 574
+
+
+def test_report_section_renders_the_last_suite_run(tmp_path, monkeypatch):
+    from ffct import bench, report
+
+    results = tmp_path / "results"
+    assert main(["bench", "--quick", "--repeats", "2", "--no-mujoco", "--out", str(results)]) == 0
+    (results / "bench-quick.json").rename(results / "bench.json")
+    monkeypatch.setattr(bench, "results_dir", lambda: results)
+    res = report.generate_report(tmp_path / "report", fast=True, only=["benchmarks"],
+                                 log=lambda m: None)
+    text = res.path.read_text()
+    assert "From `benchmarks/results/bench.json` (`quick` run" in text
+    assert "| spacecraft-dual-7dof | 20 |" in text
+    claims = [c for c in res.claims if c.section == "benchmarks"]
+    assert all("6120 vs 644 operations" in c.ours for c in claims)
+    monkeypatch.setattr(bench, "results_dir", lambda: tmp_path / "nowhere")
+    res = report.generate_report(tmp_path / "report2", fast=True, only=["benchmarks"],
+                                 log=lambda m: None)
+    assert "No benchmark results" in res.path.read_text()
