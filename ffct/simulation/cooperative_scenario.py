@@ -40,8 +40,8 @@ from ffct.simulation.scenarios import (
     Scenario,
     Setup,
     compare_model_errors,
+    paper_experiment,
     register,
-    run_scenario,
 )
 from ffct.simulation.simulator import Monitor
 
@@ -113,32 +113,16 @@ register(Scenario("cooperative", "both hands move one grasped object around a ci
 def report_text(ctx: object, duration: float) -> tuple[list[str], list[object]]:
     """The cooperative rows of the report's simulation section (Figs. 8-10)."""
     from ffct.report import fmt, table
-    from ffct.simulation import plots
-    from ffct.simulation.imperfections import combine
 
     robot = "planar-two-arm"
     ctx.log(f"  simulating the cooperative experiment ({duration:g} s runs)")  # type: ignore
-    cmp = compare_model_errors("cooperative", robot, duration)
-    imp = combine("paper")
-    noisy = {c: run_scenario("cooperative", robot, c, duration, imp)
-             for c in ("full", "simplified")}
+    exp = paper_experiment("cooperative", robot, duration)
+    cmp, noisy = exp.comparison, exp.noisy
     label = "object (circle)"
-    files = [
-        plots.plot_snapshots(cmp.runs["simplified"].log, cmp.runs["simplified"].setup.plant.robot,
-                             ctx.path("fig8_cooperative_snapshots.png")),  # type: ignore
-        plots.plot_tracking(noisy["simplified"].log,
-                            ctx.path("fig9_cooperative_tracking.png")),  # type: ignore
-        plots.plot_error_comparison({"full-order": noisy["full"].log,
-                                     "simplified": noisy["simplified"].log},
-                                    ctx.path("fig10_cooperative_errors.png")),  # type: ignore
-    ]
-    named = {"full-order, exact model": cmp.runs["full"],
-             "simplified, exact model": cmp.runs["simplified"],
-             "full-order, +1% masses": cmp.runs["full-mass-error"],
-             "full-order, sensing + springs": noisy["full"],
-             "simplified, sensing + springs": noisy["simplified"]}
+    files = exp.figures(ctx, "fig8_cooperative_snapshots.png", "fig9_cooperative_tracking.png",
+                        "fig10_cooperative_errors.png")
     rows = []
-    for name, run in named.items():
+    for name, run in exp.named.items():
         axes = run.metrics.position[label]
         theta = run.metrics.orientation[label]
         rows.append([name, *(fmt(1e3 * axes[a].max, 4) for a in "xy"),

@@ -295,6 +295,51 @@ def compare_model_errors(name: str = "endpoint", robot: str = "planar-two-arm",
                                 simp, mass, mass_error, simp < mass, runs)
 
 
+@dataclass(frozen=True)
+class PaperExperiment:
+    """The runs behind one of the paper's closed-loop experiments in the report.
+
+    Attributes:
+        comparison: Exact full-order, exact simplified and +1% mass full-order runs.
+        noisy: Full-order and simplified runs with the paper's imperfections.
+    """
+
+    comparison: ModelErrorComparison
+    noisy: dict[str, RunResult]
+
+    @property
+    def named(self) -> dict[str, RunResult]:
+        """The five runs under the names the report's tables use."""
+        runs = self.comparison.runs
+        return {"full-order, exact model": runs["full"],
+                "simplified, exact model": runs["simplified"],
+                "full-order, +1% masses": runs["full-mass-error"],
+                "full-order, sensing + springs": self.noisy["full"],
+                "simplified, sensing + springs": self.noisy["simplified"]}
+
+    def figures(self, ctx: object, snapshots: str, tracking: str, errors: str) -> list[object]:
+        """Figs. 5/8 (snapshots), 6/9 (tracking) and 7/10 (errors) into the report."""
+        from ffct.simulation import plots
+
+        exact = self.comparison.runs["simplified"]
+        return [plots.plot_snapshots(exact.log, exact.setup.plant.robot,
+                                     ctx.path(snapshots)),  # type: ignore[attr-defined]
+                plots.plot_tracking(self.noisy["simplified"].log,
+                                    ctx.path(tracking)),  # type: ignore[attr-defined]
+                plots.plot_error_comparison({"full-order": self.noisy["full"].log,
+                                             "simplified": self.noisy["simplified"].log},
+                                            ctx.path(errors))]  # type: ignore[attr-defined]
+
+
+def paper_experiment(name: str, robot: str, duration: float) -> PaperExperiment:
+    """Run a scenario exactly, with a 1% mass error, and with the paper's imperfections."""
+    from ffct.simulation.imperfections import combine
+
+    noisy = {c: run_scenario(name, robot, c, duration, combine("paper"))
+             for c in ("full", "simplified")}
+    return PaperExperiment(compare_model_errors(name, robot, duration), noisy)
+
+
 def report_section(ctx: object) -> object:
     """The closed-loop simulation section of ``ffct reproduce`` (Figs. 5-7).
 
@@ -311,29 +356,16 @@ def report_section(ctx: object) -> object:
     duration = 4.0 if ctx.fast else 10.0  # type: ignore[attr-defined]
     robot = "planar-two-arm"
     ctx.log(f"  simulating the endpoint experiment ({duration:g} s runs)")  # type: ignore
-    cmp = compare_model_errors("endpoint", robot, duration)
-    paper_imp = combine("paper")
-    noisy = {c: run_scenario("endpoint", robot, c, duration, paper_imp)
-             for c in ("full", "simplified")}
+    exp = paper_experiment("endpoint", robot, duration)
+    cmp, noisy, paper_imp = exp.comparison, exp.noisy, combine("paper")
     moving = "right endpoint (circle)"
-    files = [plots.plot_snapshots(cmp.runs["simplified"].log,
-                                  cmp.runs["simplified"].setup.plant.robot,
-                                  ctx.path("fig5_endpoint_snapshots.png")),  # type: ignore
-             plots.plot_tracking(noisy["simplified"].log,
-                                 ctx.path("fig6_endpoint_tracking.png")),  # type: ignore
-             plots.plot_error_comparison({"full-order": noisy["full"].log,
-                                          "simplified": noisy["simplified"].log},
-                                         ctx.path("fig7_endpoint_errors.png")),  # type: ignore
-             plots.plot_error_comparison({"full-order": cmp.runs["full"].log,
-                                          "simplified": cmp.runs["simplified"].log},
-                                         ctx.path("fig7_endpoint_errors_exact.png"))]  # type: ignore
+    files = exp.figures(ctx, "fig5_endpoint_snapshots.png", "fig6_endpoint_tracking.png",
+                        "fig7_endpoint_errors.png")
+    files.append(plots.plot_error_comparison(
+        {"full-order": cmp.runs["full"].log, "simplified": cmp.runs["simplified"].log},
+        ctx.path("fig7_endpoint_errors_exact.png")))  # type: ignore[attr-defined]
     rows = []
-    named = {"full-order, exact model": cmp.runs["full"],
-             "simplified, exact model": cmp.runs["simplified"],
-             "full-order, +1% masses": cmp.runs["full-mass-error"],
-             "full-order, sensing + springs": noisy["full"],
-             "simplified, sensing + springs": noisy["simplified"]}
-    for name, run in named.items():
+    for name, run in exp.named.items():
         axes = run.metrics.position[moving]
         rows.append([name, *(fmt(1e3 * axes[a].max, 4) for a in "xy"),
                      *(fmt(1e3 * axes[a].peak_to_peak, 4) for a in "xy")])
