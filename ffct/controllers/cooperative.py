@@ -333,6 +333,23 @@ def distribute_wrenches(force: np.ndarray, jc: np.ndarray, rows: np.ndarray,
     return cond, 0.5 * sq
 
 
+def _closure_rows(model: pin.Model, data: pin.Data, hand: int, site: int, v: np.ndarray,
+                  zero: np.ndarray, plan: tuple[np.ndarray, int], aug: np.ndarray,
+                  rhs: np.ndarray) -> np.ndarray:
+    """Write the closure rows into the stacked system; return ``J_c`` (6, nv).
+
+    The closing hand relative to its grasp site must have zero relative acceleration,
+    LOCAL_WORLD_ALIGNED.
+    """
+    jc = _frame_jacobian(model, data, hand, LWA)
+    jc -= _frame_jacobian(model, data, site, LWA)
+    djc = _frame_jacobian_dot(model, data, hand, LWA)
+    djc -= _frame_jacobian_dot(model, data, site, LWA)
+    index, offset = plan
+    _gather_task(jc, djc, v, zero, index, offset, aug, rhs)
+    return jc
+
+
 def _check_system(system: object, kind: str | None, momentum: bool, name: str) -> str:
     """Validate the system and the size of the Jacobian equation; the task kind."""
     if not isinstance(system, CooperativeSystem):
@@ -427,13 +444,8 @@ class CooperativeFullOrderController(FullOrderController):
                          _frame_jacobian_dot(model, data, fid, LWA), v, desired, index, offset,
                          aug, rhs)
         # the closure: the relative acceleration of the two grasps is zero
-        jc = _frame_jacobian(model, data, self._hand, LWA)
-        jc -= _frame_jacobian(model, data, self._site, LWA)
-        djc = _frame_jacobian_dot(model, data, self._hand, LWA)
-        djc -= _frame_jacobian_dot(model, data, self._site, LWA)
-        index, offset = self._closure_plan
-        _gather_task(jc, djc, v, self._zero_closure, index, offset, aug, rhs)
-        self._jc = jc
+        self._jc = _closure_rows(model, data, self._hand, self._site, v, self._zero_closure,
+                                 self._closure_plan, aug, rhs)
         qdd = np.empty(self.nv)
         if self._solve is None:  # one LU of the square augmented Jacobian (Eq. 8)
             cond = kernels.full_augmented(aug, rhs, qdd)
@@ -531,13 +543,8 @@ class CooperativeSimplifiedController(SimplifiedController):
         _gather_task(_frame_jacobian(model, data, fid, LWA),
                      _frame_jacobian_dot(model, data, fid, LWA), v, desired, index, offset,
                      aug, rhs)
-        jc = _frame_jacobian(model, data, self._hand, LWA)
-        jc -= _frame_jacobian(model, data, self._site, LWA)
-        djc = _frame_jacobian_dot(model, data, self._hand, LWA)
-        djc -= _frame_jacobian_dot(model, data, self._site, LWA)
-        index, offset = self._closure_plan
-        _gather_task(jc, djc, v, self._zero_closure, index, offset, aug, rhs)
-        self._jc = jc
+        self._jc = _closure_rows(model, data, self._hand, self._site, v, self._zero_closure,
+                                 self._closure_plan, aug, rhs)
         qdd = np.zeros(self.nv)
         a_joint, b_joint = self._a_joint, self._b_joint
         a_joint[:] = aug[:, nb:]
