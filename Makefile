@@ -1,5 +1,6 @@
 # ffct: `make run` and `make test` each create .venv on first use and install the
-# project into it (editable, with the extras the job needs).
+# project into it (editable, with the extras the job needs; the build copies urdf/
+# into the package, so editing a URDF reinstalls).
 PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
@@ -9,7 +10,7 @@ OUT    ?= reproduction
 
 .PHONY: run test lint bench clean venv
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml CMakeLists.txt $(wildcard urdf/*.urdf)
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[$(EXTRAS)]'

@@ -24,6 +24,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -35,9 +36,16 @@ from ffct.robot import Robot, _read_urdf, load_robot, lock_joints
 
 
 def urdf_dir() -> Path:
-    """Directory of the URDFs shipped with ffct (``$FFCT_URDF_DIR`` overrides it)."""
+    """Directory of the URDFs shipped with ffct (``$FFCT_URDF_DIR`` overrides it).
+
+    The top-level ``urdf/`` of the source tree is installed into the package as
+    ``ffct/urdf`` when the package is built (``CMakeLists.txt``), for wheels and
+    editable installs alike.
+    """
     env = os.environ.get("FFCT_URDF_DIR")
-    return Path(env) if env else Path(__file__).resolve().parent.parent / "urdf"
+    if env:
+        return Path(env)
+    return Path(str(resources.files("ffct") / "urdf"))
 
 
 @dataclass(frozen=True)
