@@ -161,7 +161,7 @@ def test_bad_settings_and_names():
     with pytest.raises(ffct.ConfigurationError, match="unknown scenario 'warp'"):
         run_scenario("warp")
     with pytest.raises(ffct.ConfigurationError, match="defined for planar-two-arm"):
-        run_scenario("endpoint", robot="spacecraft-7dof")
+        run_scenario("cooperative", robot="spacecraft-7dof")
     with pytest.raises(ffct.ConfigurationError, match="unknown controller 'exact'"):
         run_scenario("endpoint", controller="exact")
     with pytest.raises(ffct.ConfigurationError, match="cannot exceed the physics rate"):

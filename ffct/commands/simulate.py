@@ -12,9 +12,8 @@ from ffct.cli import command
 
 def _configure(p: argparse.ArgumentParser) -> None:
     from ffct.simulation.imperfections import PRESETS
-    from ffct.simulation.scenarios import SCENARIOS, _load_optional
+    from ffct.simulation.scenarios import SCENARIOS
 
-    _load_optional()
     p.add_argument("--robot", default="planar-two-arm", help="catalog robot "
                    "(planar-two-arm or spacecraft-dual-7dof)")
     p.add_argument("--scenario", default="endpoint", help=f"one of: {', '.join(SCENARIOS)}")

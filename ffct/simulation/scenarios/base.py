@@ -1,0 +1,229 @@
+"""What a scenario is, how one runs, and the paper's claim measured on it.
+
+A :class:`Scenario` builds a :class:`Setup` (plant, controller, tracker, monitors,
+initial state) for a robot and a controller name; :meth:`Scenario.run` simulates it
+and :meth:`Scenario.compare_model_errors` runs it three times to quantify the
+paper's claim (the simplification's error below a 1% mass error's). The scenarios
+by name are in :data:`ffct.simulation.scenarios.SCENARIOS`.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ffct.controllers import Controller
+from ffct.errors import ConfigurationError
+from ffct.feedback import TaskSpacePD, Tracker
+from ffct.robot import Robot
+from ffct.simulation.imperfections import Imperfections
+from ffct.simulation.plant import Plant
+from ffct.simulation.scenarios.paper import paper_pd, paper_settings
+from ffct.simulation.simulator import (
+    Metrics,
+    Monitor,
+    SimulationLog,
+    SimulationSettings,
+    Simulator,
+    compute_metrics,
+)
+
+__all__ = ["ModelErrorComparison", "RobotSpec", "RunResult", "Scenario", "Setup", "robot_label"]
+
+#: A robot as a scenario accepts it: a catalog name, a URDF path or a :class:`Robot`.
+RobotSpec = str | os.PathLike[str] | Robot
+
+
+def robot_label(robot: RobotSpec) -> str:
+    """The name a run records for ``robot``: the catalog name or path given, or its name."""
+    return robot.name if isinstance(robot, Robot) else str(robot)
+
+
+@dataclass(frozen=True)
+class Setup:
+    """A scenario instantiated for one robot and controller.
+
+    Attributes:
+        plant: Truth model.
+        controller: The CT controller (on the possibly perturbed model).
+        tracker: PD + references around the controller.
+        monitors: Frames logged and evaluated.
+        q0: Initial configuration.
+        v0: Initial velocity.
+        settle: Start of the evaluation window [s] (after the transient).
+        passive: Velocity indices of unactuated joints (a grasp's free pin).
+    """
+
+    plant: Plant
+    controller: Controller
+    tracker: Tracker
+    monitors: tuple[Monitor, ...]
+    q0: np.ndarray
+    v0: np.ndarray
+    settle: float
+    passive: tuple[int, ...] = ()
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """A simulated run and its metrics.
+
+    Attributes:
+        log: The recorded run.
+        metrics: Its summary.
+        controller: Controller name.
+        setup: What was simulated.
+    """
+
+    log: SimulationLog
+    metrics: Metrics
+    controller: str
+    setup: Setup = field(repr=False)
+
+
+@dataclass(frozen=True)
+class ModelErrorComparison:
+    """The paper's claim, quantified on one scenario.
+
+    All values are the largest position deviation over the monitored frames and axes
+    after the transient [m].
+
+    Attributes:
+        full_error: Tracking error of the exact full-order controller.
+        simplified_error: Tracking error of the exact simplified controller.
+        simplification_effect: How far the simplified controller's error trajectory
+            is from the full-order one's (the cost of neglecting body acceleration).
+        mass_error_effect: How far a full-order controller with every mass and
+            inertia off by ``mass_error`` is from the exact one.
+        mass_error: The relative mass error used (0.01).
+        holds: ``simplification_effect < mass_error_effect``.
+        runs: The runs, as ``"full"``, ``"simplified"`` and ``"full-mass-error"``.
+    """
+
+    full_error: float
+    simplified_error: float
+    simplification_effect: float
+    mass_error_effect: float
+    mass_error: float
+    holds: bool
+    runs: dict[str, RunResult] = field(repr=False, default_factory=dict)
+
+
+#: ``build(robot, controller_name, imperfections, pd) -> Setup``.
+Builder = Callable[[RobotSpec, str, Imperfections, TaskSpacePD], Setup]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A named experiment.
+
+    Attributes:
+        name: Its name in :data:`~ffct.simulation.scenarios.SCENARIOS`.
+        description: One line.
+        robots: Catalog robots it is defined for, or ``None`` for any robot (a
+            catalog name, a URDF path or a :class:`~ffct.robot.Robot`).
+        controllers: The controller names it runs.
+        build: ``build(robot, controller_name, imperfections, pd) -> Setup``.
+    """
+
+    name: str
+    description: str
+    robots: tuple[str, ...] | None
+    controllers: tuple[str, ...]
+    build: Builder = field(repr=False)
+
+    def check(self, robot: RobotSpec, controller: str) -> None:
+        """Validate a robot and a controller name for this scenario.
+
+        Raises:
+            ConfigurationError: A robot it is not defined for, or a controller it does
+                not run (the messages list the valid ones).
+        """
+        if self.robots is not None and not (isinstance(robot, str) and robot in self.robots):
+            hint = " (pass its catalog name)" if isinstance(robot, Robot) else ""
+            raise ConfigurationError("robot", f"scenario '{self.name}' is defined for "
+                                     f"{', '.join(self.robots)}, not "
+                                     f"'{robot_label(robot)}'{hint}")
+        if controller not in self.controllers:
+            raise ConfigurationError("controller", f"unknown controller '{controller}': the "
+                                     f"{self.name} scenario runs "
+                                     f"{', '.join(self.controllers)}")
+
+    def run(self, robot: RobotSpec, controller: str = "full", duration: float = 10.0,
+            imperfections: Imperfections | None = None,
+            settings: SimulationSettings | None = None, pd: TaskSpacePD | None = None,
+            progress: bool = False) -> RunResult:
+        """Build and simulate the scenario.
+
+        Args:
+            robot: The robot (see :attr:`robots`).
+            controller: One of :attr:`controllers`.
+            duration: Simulated time [s] (overrides ``settings.duration``).
+            imperfections: Imperfections (default none).
+            settings: Timing (default the paper's: 1 kHz physics, 60 Hz control, RK4).
+            pd: Feedback gains (default the paper's Kp = 100, Kv = 22).
+            progress: Show a progress bar.
+
+        Raises:
+            ConfigurationError: A robot or controller the scenario does not take, bad
+                settings.
+        """
+        self.check(robot, controller)
+        imp = imperfections or Imperfections()
+        base = settings or paper_settings()
+        settings = SimulationSettings(duration, base.physics_rate, base.control_rate,
+                                      base.integrator)
+        setup = self.build(robot, controller, imp, pd or paper_pd())
+        sim = Simulator(setup.plant, setup.tracker.step, setup.monitors, imp,
+                        passive=setup.passive)
+        label = robot_label(robot)
+        meta = {"scenario": self.name, "robot": label, "controller": controller,
+                "label": f"{self.name}/{label}/{controller}"}
+        log = sim.run(setup.q0, setup.v0, settings, progress=progress, meta=meta)
+        settle = min(setup.settle, duration / 2)
+        return RunResult(log, compute_metrics(log, settle, float(log.meta["wall_time"])),
+                         controller, setup)
+
+    def compare_model_errors(self, robot: RobotSpec, duration: float = 10.0,
+                             mass_error: float = 0.01,
+                             settings: SimulationSettings | None = None,
+                             progress: bool = False,
+                             runs: dict[str, RunResult] | None = None) -> ModelErrorComparison:
+        """Run full-order, simplified and mass-perturbed full-order, and compare.
+
+        The simplification's effect is measured as the deviation between the two
+        controllers' error trajectories (what neglecting body acceleration changes),
+        against the deviation a ``mass_error`` in the model causes.
+
+        Args:
+            robot: The robot.
+            duration: Simulated time [s].
+            mass_error: Relative error of the perturbed model's masses and inertias.
+            settings: Timing.
+            progress: Show progress bars.
+            runs: Already simulated exact runs ``{"full": ..., "simplified": ...}`` to
+                reuse.
+        """
+        runs = dict(runs or {})
+        for controller in ("full", "simplified"):
+            if controller not in runs:
+                runs[controller] = self.run(robot, controller, duration, settings=settings,
+                                            progress=progress)
+        runs["full-mass-error"] = self.run(robot, "full", duration,
+                                           Imperfections(mass_error=mass_error),
+                                           settings=settings, progress=progress)
+        window = runs["full"].log.t >= runs["full"].metrics.settle
+
+        def deviation(a: str, b: str) -> float:
+            ea = runs[a].log.position_error[window]
+            eb = runs[b].log.position_error[window]
+            return float(np.nanmax(np.abs(ea - eb)))
+
+        simp = deviation("simplified", "full")
+        mass = deviation("full-mass-error", "full")
+        return ModelErrorComparison(runs["full"].metrics.worst(),
+                                    runs["simplified"].metrics.worst(), simp, mass,
+                                    mass_error, simp < mass, runs)

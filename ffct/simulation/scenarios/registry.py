@@ -1,0 +1,76 @@
+"""The scenarios by name, and the name-based API behind ``ffct simulate``."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from types import MappingProxyType
+
+from ffct.errors import ConfigurationError
+from ffct.feedback import TaskSpacePD
+from ffct.simulation.imperfections import Imperfections
+from ffct.simulation.scenarios.base import ModelErrorComparison, RobotSpec, RunResult, Scenario
+from ffct.simulation.scenarios.cooperative import COOPERATIVE
+from ffct.simulation.scenarios.endpoint import ENDPOINT
+from ffct.simulation.scenarios.paper import PAPER_ROBOT
+from ffct.simulation.simulator import SimulationSettings
+
+__all__ = ["SCENARIOS", "compare_model_errors", "run_scenario", "scenario"]
+
+#: Every scenario, by name. A new scenario is one module defining a
+#: :class:`~ffct.simulation.scenarios.base.Scenario` and one line here.
+SCENARIOS: Mapping[str, Scenario] = MappingProxyType({
+    ENDPOINT.name: ENDPOINT,
+    COOPERATIVE.name: COOPERATIVE,
+})
+
+
+def scenario(name: str) -> Scenario:
+    """The scenario called ``name``.
+
+    Raises:
+        ConfigurationError: Unknown name (the message lists the valid ones).
+    """
+    if name not in SCENARIOS:
+        raise ConfigurationError("scenario", f"unknown scenario '{name}'; scenarios are: "
+                                 f"{', '.join(SCENARIOS)}")
+    return SCENARIOS[name]
+
+
+def run_scenario(name: str, robot: RobotSpec = PAPER_ROBOT, controller: str = "full",
+                 duration: float = 10.0, imperfections: Imperfections | None = None,
+                 settings: SimulationSettings | None = None, pd: TaskSpacePD | None = None,
+                 progress: bool = False) -> RunResult:
+    """Build and run the scenario called ``name`` (see :meth:`Scenario.run`).
+
+    Args:
+        name: Scenario name ("endpoint", "cooperative").
+        robot: A catalog name; for ``endpoint`` also a URDF path or a
+            :class:`~ffct.robot.Robot`.
+        controller: A controller name the scenario runs (``endpoint``: those of
+            :data:`ffct.controllers.CONTROLLERS` and "full-structured").
+        duration: Simulated time [s] (overrides ``settings.duration``).
+        imperfections: Imperfections (default none).
+        settings: Timing (default 1 kHz physics, 60 Hz control, RK4).
+        pd: Feedback gains (default the paper's Kp = 100, Kv = 22).
+        progress: Show a progress bar.
+
+    Raises:
+        ConfigurationError: Unknown scenario, robot or controller not supported by it,
+            bad settings.
+    """
+    return scenario(name).run(robot, controller, duration, imperfections, settings, pd,
+                              progress)
+
+
+def compare_model_errors(name: str = "endpoint", robot: RobotSpec = PAPER_ROBOT,
+                         duration: float = 10.0, mass_error: float = 0.01,
+                         settings: SimulationSettings | None = None,
+                         progress: bool = False,
+                         runs: dict[str, RunResult] | None = None) -> ModelErrorComparison:
+    """The paper's claim on the scenario ``name`` (see :meth:`Scenario.compare_model_errors`).
+
+    Raises:
+        ConfigurationError: As :func:`run_scenario`.
+    """
+    return scenario(name).compare_model_errors(robot, duration, mass_error, settings,
+                                               progress, runs)
