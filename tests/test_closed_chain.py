@@ -9,9 +9,10 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import ffct
-from ffct.objects import CooperativeSystem, RigidObject, paper_cooperative_system
+from ffct.objects import CooperativeSystem, RigidObject
 from ffct.simulation.closed_chain import ClosedChainPlant, baumgarte_gains
 from ffct.simulation.plant import Plant
+from ffct.simulation.scenarios.paper import paper_cooperative_system
 
 LWA = pin.LOCAL_WORLD_ALIGNED
 seeds = st.integers(min_value=0, max_value=2**32 - 1)

@@ -9,23 +9,18 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import ffct
+from ffct.analysis.cooperative import object_open_loop
 from ffct.controllers import Posture
 from ffct.controllers.cooperative import (
     LOAD_SHARING,
     CooperativeFullOrderController,
     CooperativeResult,
     CooperativeSimplifiedController,
-    object_open_loop,
 )
 from ffct.feedback import Circle, Tracker
-from ffct.objects import (
-    PAPER_OBJECT_MASS,
-    CooperativeSystem,
-    Grasp,
-    RigidObject,
-    paper_cooperative_system,
-)
+from ffct.objects import CooperativeSystem, Grasp, RigidObject
 from ffct.simulation.closed_chain import ClosedChainPlant
+from ffct.simulation.scenarios.paper import PAPER_OBJECT_MASS, paper_cooperative_system
 from ffct.simulation.simulator import Monitor, SimulationSettings, Simulator
 
 LWA = pin.LOCAL_WORLD_ALIGNED

@@ -9,12 +9,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import ffct
-from ffct.analysis.open_loop import (
-    OpenLoopError,
-    closed_form_error,
-    closed_loop_prediction,
-    open_loop_error,
-)
+from ffct.analysis.closed_loop import closed_loop_prediction
+from ffct.analysis.open_loop import OpenLoopError, closed_form_error, open_loop_error
 from ffct.analysis.paper import PAPER_T_ENDPOINT, Convention, paper_case
 from ffct.controllers import (
     Controller,

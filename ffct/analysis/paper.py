@@ -1,11 +1,24 @@
-"""The paper's open-loop case, with every convention the paper leaves open made explicit.
+"""The paper's numbers and set-ups, in one place, and its open-loop case made explicit.
 
-The paper reports ``T`` for "the manipulator(s) with 45-deg shoulder angle and
-90-deg elbow angle and reference robot parameters as in Table 1" (Eq. 16, Fig. 1)
-and over payload masses "with respect to that of the nominal payload" (Fig. 2). It
-does not say which arm ``T`` belongs to, the sign of the angles, what the other
-arm does, or what the nominal payload is. :class:`Convention` names each choice;
-:func:`paper_case` builds the analysis for one. The defaults:
+**Where the paper's constants live.** Everything the paper states that ffct uses is
+here: the open-loop matrices (Eqs. 16-17), the operation counts of "Computational
+Savings" (1794, 6132, 322, 644; 47 of 265), the peak-to-peak errors of Figs. 7 and
+10, and, re-exported from :mod:`ffct.simulation.scenarios.paper`, the closed-loop
+set-up: the robot, the PD gains (Kp = 100, Kv = 22), the 60 Hz control rate, the
+circles of Figs. 5 and 8, the 6.9 kg object and the vision sensor's 4 mm x 10 mm
+resolution. The layering forbids the simulation layer to import analysis, and the
+scenarios need the experiment set-up, so that part is defined one layer down, in the
+scenarios package, and only named here. The layers below the scenarios (the feedback
+law, the simulator, the imperfection presets) have defaults of their own; nothing
+relies on them being the paper's: the scenarios and the report pass these values
+explicitly. Code above the simulation layer imports the paper from here.
+
+**The open-loop case.** The paper reports ``T`` for "the manipulator(s) with 45-deg
+shoulder angle and 90-deg elbow angle and reference robot parameters as in Table 1"
+(Eq. 16, Fig. 1) and over payload masses "with respect to that of the nominal
+payload" (Fig. 2). It does not say which arm ``T`` belongs to, the sign of the
+angles, what the other arm does, or what the nominal payload is. :class:`Convention`
+names each choice; :func:`paper_case` builds the analysis for one. The defaults:
 
 - ``arm="right"``: the paper's endpoint experiment reports right-endpoint errors
   (Fig. 7), and the right arm gives the signs of Eq. (16)'s off-diagonal terms.
@@ -39,26 +52,85 @@ from ffct.catalog import load
 from ffct.errors import AnalysisError
 from ffct.robot import Robot, lock_joints
 from ffct.simulation.passive import PassiveJointsPlant
+from ffct.simulation.scenarios.paper import (
+    CIRCLE_RAMP,
+    ENDPOINT_CIRCLE_PERIOD,
+    ENDPOINT_CIRCLE_RADIUS,
+    OBJECT_CIRCLE_PERIOD,
+    OBJECT_CIRCLE_RADIUS,
+    PAPER_CONTROL_RATE,
+    PAPER_KP,
+    PAPER_KV,
+    PAPER_OBJECT_MASS,
+    PAPER_PHYSICS_RATE,
+    PAPER_ROBOT,
+    PAPER_VISION_RESOLUTION,
+    paper_cooperative_system,
+    paper_imperfections,
+    paper_pd,
+    paper_settings,
+)
 from ffct.tasks import EndpointTask
 
 __all__ = [
     "ARMS",
+    "CIRCLE_RAMP",
+    "ENDPOINT_CIRCLE_PERIOD",
+    "ENDPOINT_CIRCLE_RADIUS",
+    "OBJECT_CIRCLE_PERIOD",
+    "OBJECT_CIRCLE_RADIUS",
     "OTHER_ARM",
+    "PAPER_CONTROL_RATE",
     "PAPER_COOPERATIVE_PAYLOAD",
+    "PAPER_DYNAMICS_OPS",
+    "PAPER_FIG10_PEAK_TO_PEAK",
+    "PAPER_FIG7_PEAK_TO_PEAK",
+    "PAPER_KP",
+    "PAPER_KV",
+    "PAPER_OBJECT_MASS",
+    "PAPER_OPS_FULL_ONE_ARM",
+    "PAPER_OPS_FULL_TWO_ARMS",
+    "PAPER_OPS_SIMPLIFIED_ONE_ARM",
+    "PAPER_OPS_SIMPLIFIED_TWO_ARMS",
+    "PAPER_PHYSICS_RATE",
+    "PAPER_ROBOT",
     "PAPER_T_COOPERATIVE",
     "PAPER_T_ENDPOINT",
+    "PAPER_VELOCITY_TERM_OPS",
+    "PAPER_VISION_RESOLUTION",
     "PAYLOADS",
     "Convention",
     "PaperCase",
     "paper_case",
+    "paper_cooperative_system",
+    "paper_imperfections",
+    "paper_pd",
+    "paper_settings",
 ]
 
 #: Eq. (16): T for the Table 1 robot, endpoint control, nominal masses.
 PAPER_T_ENDPOINT = np.array([[1.004, 0.008], [0.003, 1.000]])
-#: Eq. (17): T for cooperative manipulation of a 6.9 kg object.
+#: Eq. (17): T for cooperative manipulation of the 6.9 kg object.
 PAPER_T_COOPERATIVE = np.array([[1.0005, 0.0054], [0.0015, 1.0007]])
-#: The paper's cooperatively manipulated payload [kg].
-PAPER_COOPERATIVE_PAYLOAD = 6.9
+#: The paper's cooperatively manipulated payload [kg] (the nominal payload of Fig. 2 here).
+PAPER_COOPERATIVE_PAYLOAD = PAPER_OBJECT_MASS
+
+#: "Computational Savings": operations of the full-order solve, Eq. (8), for a 3D robot
+#: with one 7-DoF arm (n = 13) and with two (n = 20).
+PAPER_OPS_FULL_ONE_ARM = 1794
+PAPER_OPS_FULL_TWO_ARMS = 6132
+#: ... and of the simplified solve, Eq. (12), per 7-DoF arm (n = 7) and for two arms.
+PAPER_OPS_SIMPLIFIED_ONE_ARM = 322
+PAPER_OPS_SIMPLIFIED_TWO_ARMS = 644
+#: The body angular velocity terms' operations, of a planar kinematics and inverse
+#: dynamics that costs this many in all.
+PAPER_VELOCITY_TERM_OPS = 47
+PAPER_DYNAMICS_OPS = 265
+
+#: Fig. 7: peak-to-peak endpoint error with the lab's imperfections, about [m].
+PAPER_FIG7_PEAK_TO_PEAK = 0.005
+#: Fig. 10: peak-to-peak object error in x and y (the vision sensor's artefact) [m].
+PAPER_FIG10_PEAK_TO_PEAK = (0.004, 0.010)
 
 ARMS = ("right", "left")
 OTHER_ARM = {
@@ -179,7 +251,7 @@ def paper_case(convention: Convention | None = None, robot: Robot | None = None,
         AnalysisError: A bad convention.
     """
     conv = convention or Convention()
-    base = robot if robot is not None else load("planar-two-arm")
+    base = robot if robot is not None else load(PAPER_ROBOT)
     moved, other = f"{conv.arm}_tip", f"{conv.other}_tip"
     angles = {**_joint_angles(conv.arm, conv.shoulder_deg, conv.elbow_deg),
               **_joint_angles(conv.other, conv.shoulder_deg, conv.elbow_deg)}
