@@ -11,7 +11,7 @@ import pytest
 import ffct
 from ffct import bench, kernels, spacecraft
 from ffct.analysis import opcount
-from ffct.baselines import GeneralizedJacobianBaseline, mujoco_state
+from ffct.bench.baselines import GeneralizedJacobianBaseline, mujoco_state
 from ffct.catalog import urdf_dir
 from ffct.cli import main
 from ffct.controllers import FullOrderController, SimplifiedController
@@ -47,7 +47,7 @@ def test_generalized_jacobian_baseline_gives_full_order_torques(name, kind):
 @pytest.mark.parametrize(("name", "kind"), CASES)
 def test_mujoco_baseline_gives_full_order_torques(name, kind):
     pytest.importorskip("mujoco")
-    from ffct.baselines import MujocoFullOrderBaseline
+    from ffct.bench.baselines import MujocoFullOrderBaseline
 
     robot = ffct.load(name)
     q, v, rng = _state(robot, 5)
@@ -61,7 +61,7 @@ def test_mujoco_baseline_gives_full_order_torques(name, kind):
 
 def test_mujoco_model_matches_pinocchio_dynamics():
     mujoco = pytest.importorskip("mujoco")
-    from ffct.baselines import mujoco_model
+    from ffct.bench.baselines import mujoco_model
 
     robot = ffct.load("spacecraft-dual-7dof")
     q, v, _ = _state(robot, 7)
@@ -250,12 +250,13 @@ def test_least_norm_count_is_what_the_kernel_does(m, n):
 
 
 def test_report_section_renders_the_last_suite_run(tmp_path, monkeypatch):
-    from ffct import bench, report
+    from ffct import report
+    from ffct.report import benchmarks
 
     results = tmp_path / "results"
     assert main(["bench", "--quick", "--repeats", "2", "--no-mujoco", "--out", str(results)]) == 0
     (results / "bench-quick.json").rename(results / "bench.json")
-    monkeypatch.setattr(bench, "results_dir", lambda: results)
+    monkeypatch.setattr(benchmarks, "results_dir", lambda: results)
     res = report.generate_report(tmp_path / "report", fast=True, only=["benchmarks"],
                                  log=lambda m: None)
     text = res.path.read_text()
@@ -263,7 +264,7 @@ def test_report_section_renders_the_last_suite_run(tmp_path, monkeypatch):
     assert "| spacecraft-dual-7dof | 20 |" in text
     claims = [c for c in res.claims if c.section == "benchmarks"]
     assert all("6120 vs 644 operations" in c.ours for c in claims)
-    monkeypatch.setattr(bench, "results_dir", lambda: tmp_path / "nowhere")
+    monkeypatch.setattr(benchmarks, "results_dir", lambda: tmp_path / "nowhere")
     res = report.generate_report(tmp_path / "report2", fast=True, only=["benchmarks"],
                                  log=lambda m: None)
     assert "No benchmark results" in res.path.read_text()

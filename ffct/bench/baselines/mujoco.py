@@ -1,52 +1,30 @@
-"""Controllers a user might write instead of ffct's, for the benchmarks.
+"""The full-order baseline on MuJoCo's kernels (optional extra ``mujoco``).
 
-Both compute what :class:`~ffct.controllers.FullOrderController` computes (zero
-momentum rate, i.e. no external wrench on the body; the same least-norm posture
-objective for redundant tasks), so their torques can be checked against ffct's and
-their time compared on the same robot and state:
-
-- :class:`GeneralizedJacobianBaseline`: the explicit generalized-Jacobian approach
-  of SpaceDyn and SPART, written in numpy as such a user would: the full mass matrix
-  ``H`` (``pin.crba``) and bias ``c`` (``pin.nonLinearEffects``), an explicit
-  inverse of its body block, the generalized Jacobian
-  ``J* = J_m - J_b H_b^-1 H_bm`` (Umetani and Yoshida), the task solve in the joint
-  columns, the body accelerations from the body rows of the equations of motion,
-  and the torques ``tau = H_m qdd + c_m`` from the mass matrix already at hand.
-- :class:`MujocoFullOrderBaseline` (optional extra ``mujoco``): the same robot
-  loaded into MuJoCo (:func:`mujoco_model`: free joint or slide-slide-hinge root,
-  zero gravity, no contacts, one site per task frame), MuJoCo's kernels for the
-  mass matrix (``mj_crb``, ``mj_fullM``), bias forces (``mj_rne``), site Jacobians
-  (``mj_jacSite``, ``mj_jacDot``) and inverse dynamics (``mj_inverse``), and the
-  paper's augmented system (body rows of the equations of motion stacked on the
-  task rows) solved with numpy. MuJoCo's free joint uses world-frame linear and
-  body-frame angular velocity, so its body accelerations differ from Pinocchio's by
-  coordinates; the joint torques are the same physical quantity and are compared.
-
-The body rows of the equations of motion, ``H_b qdd + c_b = 0``, are the system's
-momentum rate expressed in body coordinates, so "zero body force" is the
-full-order controller's "zero momentum rate" (Eqs. 6-8).
+The same robot loaded into MuJoCo (:func:`mujoco_model`: free joint or
+slide-slide-hinge root, zero gravity, no contacts, one site per task frame),
+MuJoCo's kernels for the mass matrix (``mj_crb``, ``mj_fullM``), bias forces
+(``mj_rne``), site Jacobians (``mj_jacSite``, ``mj_jacDot``) and inverse dynamics
+(``mj_inverse``), and the paper's augmented system (body rows of the equations of
+motion stacked on the task rows) solved with numpy. MuJoCo's free joint uses
+world-frame linear and body-frame angular velocity, so its body accelerations differ
+from Pinocchio's by coordinates; the joint torques are the same physical quantity
+and are compared.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
 
 import numpy as np
 import pinocchio as pin
 
-from ffct.errors import BaseKindError, ConfigurationError, FfctError, TaskError
+from ffct.bench.baselines.base import BaselineResult, free_floating
+from ffct.errors import ConfigurationError, FfctError, TaskError
 from ffct.robot import Robot
-from ffct.tasks import LWA, EndpointTask, bind_tasks
+from ffct.tasks import EndpointTask, bind_tasks
 
-__all__ = [
-    "BaselineResult",
-    "GeneralizedJacobianBaseline",
-    "MujocoFullOrderBaseline",
-    "MujocoUnavailableError",
-    "mujoco_model",
-    "mujoco_state",
-]
+__all__ = ["MujocoFullOrderBaseline", "MujocoUnavailableError", "available", "mujoco_model",
+           "mujoco_state"]
 
 
 class MujocoUnavailableError(FfctError, ImportError):
@@ -57,98 +35,13 @@ class MujocoUnavailableError(FfctError, ImportError):
                          "pip install 'ffct[mujoco]'")
 
 
-@dataclass(frozen=True)
-class BaselineResult:
-    """What one step of a baseline controller produced.
-
-    Attributes:
-        tau: Joint torques [N m], (n_joints,), in Pinocchio's v order.
-        qdd: Planned accelerations (nv,), in the baseline's own coordinates
-            (Pinocchio's for :class:`GeneralizedJacobianBaseline`, MuJoCo's qacc for
-            :class:`MujocoFullOrderBaseline`).
-    """
-
-    tau: np.ndarray
-    qdd: np.ndarray
-
-
-def _free_floating(robot: Robot, what: str) -> None:
-    if robot.base == "fixed":
-        raise BaseKindError(robot.base, ("free-flyer", "planar"),
-                            f"the {what} baseline needs a free-floating base")
-
-
-def _redundant_solve(a: np.ndarray, b: np.ndarray, x0: np.ndarray) -> np.ndarray:
-    """``x0 + A^T (A A^T)^-1 (b - A x0)``: the solution of ``A x = b`` closest to x0."""
-    return x0 + a.T @ np.linalg.solve(a @ a.T, b - a @ x0)
-
-
-class GeneralizedJacobianBaseline:
-    """SpaceDyn/SPART-style full-order controller: explicit generalized Jacobian, numpy.
-
-    Args:
-        robot: A free-floating robot.
-        tasks: Endpoint tasks (as for the ffct controllers).
-        kv: Joint velocity damping of the posture objective for redundant tasks
-            [1/s] (ffct's default :class:`~ffct.controllers.Posture`).
-
-    Raises:
-        BaseKindError: A fixed-base robot.
-        TaskError: More task rows than joint columns.
-    """
-
-    def __init__(self, robot: Robot, tasks: Sequence[EndpointTask] | EndpointTask,
-                 kv: float = 2.0) -> None:
-        _free_floating(robot, "generalized-Jacobian")
-        self.robot = robot
-        self.model = robot.model
-        self.data = robot.model.createData()
-        self.tasks = bind_tasks(robot, tasks)
-        self.nb = robot.body_nv
-        self.task_dim = sum(t.dim for t in self.tasks)
-        if self.task_dim > robot.nv - self.nb:
-            raise TaskError(f"generalized Jacobian: {self.task_dim} task rows for "
-                            f"{robot.nv - self.nb} joint columns")
-        self.kv = float(kv)
-
-    def compute(self, q: np.ndarray, v: np.ndarray, desired_accel: np.ndarray) -> BaselineResult:
-        """One control step (zero momentum rate, desired task accelerations)."""
-        h, c, jac, djac = self.rows(q, v)
-        qdd = self.solve(h, c, jac, djac, v, desired_accel)
-        nb = self.nb
-        return BaselineResult(h[nb:] @ qdd + c[nb:], qdd)  # tau = H_m qdd + c_m
-
-    def rows(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, ...]:
-        """The Pinocchio calls: mass matrix H, bias c, stacked task J and J-dot."""
-        model, data = self.model, self.data
-        h = pin.crba(model, data, q)  # full symmetric mass matrix (pin >= 3)
-        c = pin.nonLinearEffects(model, data, q, v)
-        pin.computeJointJacobiansTimeVariation(model, data, q, v)
-        jac = np.vstack([pin.getFrameJacobian(model, data, t.frame_id, LWA)[t.row_sel]
-                         for t in self.tasks])
-        djac = np.vstack([pin.getFrameJacobianTimeVariation(model, data, t.frame_id,
-                                                            LWA)[t.row_sel]
-                          for t in self.tasks])
-        return h, c, jac, djac
-
-    def solve(self, h: np.ndarray, c: np.ndarray, jac: np.ndarray, djac: np.ndarray,
-              v: np.ndarray, desired_accel: np.ndarray) -> np.ndarray:
-        """The Jacobian-solve stage: generalized Jacobian, task solve, body rows."""
-        nb = self.nb
-        hb_inv = np.linalg.inv(h[:nb, :nb])
-        h_bm = h[:nb, nb:]
-        j_b, j_m = jac[:, :nb], jac[:, nb:]
-        j_star = j_m - j_b @ hb_inv @ h_bm  # the generalized Jacobian
-        rhs = desired_accel - djac @ v + j_b @ (hb_inv @ c[:nb])
-        if j_star.shape[0] == j_star.shape[1]:
-            qdd_m = np.linalg.solve(j_star, rhs)
-        else:
-            qdd_m = _redundant_solve(j_star, rhs, -self.kv * v[nb:])
-        qdd_b = -hb_inv @ (h_bm @ qdd_m + c[:nb])  # body rows: H_b qdd + c_b = 0
-        return np.concatenate([qdd_b, qdd_m])
-
-
-# ------------------------------------------------------------------------ MuJoCo
+def available() -> bool:
+    """Whether the optional MuJoCo baseline can run."""
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 def _import_mujoco():  # noqa: ANN202 - the module, typed only when installed
@@ -199,7 +92,7 @@ def mujoco_model(robot: Robot, frames: Sequence[str] = ()) -> tuple[object, dict
         TaskError: A joint type other than revolute.
     """
     mujoco = _import_mujoco()
-    _free_floating(robot, "MuJoCo")
+    free_floating(robot, "MuJoCo")
     model = robot.model
     sites: dict[int, list[str]] = {}
     for name in frames:
@@ -355,3 +248,30 @@ class MujocoFullOrderBaseline:
         kkt[n:, :n] = a
         x0 = np.concatenate([np.zeros(nb), -self.kv * self.data.qvel[nb:]])
         return np.linalg.solve(kkt, np.concatenate([x0, b]))[:n]
+
+    def stage(self, q: np.ndarray, v: np.ndarray,
+              desired_accel: np.ndarray) -> Callable[[], np.ndarray]:
+        """The Jacobian-solve stage alone, on the augmented system built once."""
+        rows = self.rows(q, v, desired_accel)
+        return lambda: self.solve(*rows)
+
+    def floor(self, q: np.ndarray, v: np.ndarray) -> Callable[[], None]:
+        """A callable making exactly the MuJoCo calls of :meth:`compute` (at its last state)."""
+        mj, m, d = self._mj, self.model, self.data
+        mass, bias = np.zeros((m.nv, m.nv)), np.zeros(m.nv)
+        jac, djac = np.zeros((6, m.nv)), np.zeros((6, m.nv))
+        sites = [(s, int(m.site_bodyid[s])) for s, _ in self._sites]
+
+        def floor() -> None:
+            mj.mj_kinematics(m, d)
+            mj.mj_comPos(m, d)
+            mj.mj_crb(m, d)
+            mj.mj_fullM(m, d, mass)
+            mj.mj_comVel(m, d)
+            mj.mj_rne(m, d, 0, bias)
+            for site, body in sites:
+                mj.mj_jacSite(m, d, jac[:3], jac[3:], site)
+                mj.mj_jacDot(m, d, djac[:3], djac[3:], d.site_xpos[site], body)
+            mj.mj_inverse(m, d)
+
+        return floor

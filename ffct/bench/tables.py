@@ -1,0 +1,106 @@
+"""The suite's results as text tables and a log-log plot, and where they are kept."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ffct.bench.suite import SuiteRow
+from ffct.bench.variants import SUITE_VARIANTS, VARIANTS
+
+__all__ = ["format_floor_table", "format_suite_table", "plot_scaling", "results_dir"]
+
+_SHORT = {v.name: v.short for v in VARIANTS}
+
+
+def format_suite_table(rows: Sequence[SuiteRow], stage: str = "step",
+                       markdown: bool = False) -> str:
+    """Median time [us] per variant, its spread and its same-run ratio to simplified.
+
+    The spread is half the interquartile range over repetitions, relative to the
+    median. ``stage="step"`` also shows the simplified step over its floor.
+    """
+    variants = [v for v in SUITE_VARIANTS if any(f"{stage}:{v}" in r.timings for r in rows)]
+    head = ["robot", "n", "tasks", *[_SHORT[v] for v in variants]]
+    if stage == "step":
+        head += ["floor simp", "simp/floor"]
+    body = []
+    for r in rows:
+        cells = [r.robot, str(r.nv), f"{r.kind} x{r.arms}"]
+        for v in variants:
+            t = r.timings.get(f"{stage}:{v}")
+            cells.append("-" if t is None else f"{t.median:.1f} \u00b1{100 * t.spread / 2:.0f}% "
+                         f"({r.ratios[f'{stage}:{v}']:.2f}x)")
+        if stage == "step":
+            cells += [f"{r.timings['floor:simplified'].median:.1f}",
+                      f"{r.floor_ratios['simplified']:.2f}"]
+        body.append(cells)
+    if markdown:
+        lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        return "\n".join(lines + ["| " + " | ".join(c) + " |" for c in body])
+    widths = [max(len(x[i]) for x in [head, *body]) for i in range(len(head))]
+    fmt = "  ".join(f"{{:{'<' if i < 3 else '>'}{w}}}" for i, w in enumerate(widths))
+    lines = [fmt.format(*head), "-" * (sum(widths) + 2 * (len(widths) - 1))]
+    return "\n".join(lines + [fmt.format(*c) for c in body])
+
+
+def format_floor_table(rows: Sequence[SuiteRow]) -> str:
+    """Each variant's step over its own library-call floor (median per repetition)."""
+    variants = [v for v in SUITE_VARIANTS if any(v in r.floor_ratios for r in rows)]
+    head = f"{'robot':24s} {'n':>4s} " + " ".join(f"{_SHORT[v]:>10s}" for v in variants)
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        cells = " ".join(f"{r.floor_ratios[v]:10.2f}" if v in r.floor_ratios else f"{'-':>10s}"
+                         for v in variants)
+        lines.append(f"{r.robot:24s} {r.nv:4d} {cells}")
+    return "\n".join(lines)
+
+
+def plot_scaling(rows: Sequence[SuiteRow], path: str | os.PathLike[str]) -> Path:
+    """Log-log plot of step and Jacobian-solve-stage time against n (the family).
+
+    Raises:
+        ImportError: matplotlib is missing (extra ``plot``).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fam = sorted((r for r in rows if r.family), key=lambda r: r.nv)
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
+    ns = np.array([r.nv for r in fam], dtype=float)
+    for ax, stage, title in ((axes[0], "step", "whole control step"),
+                             (axes[1], "stage", "Jacobian-solve stage alone")):
+        for v in SUITE_VARIANTS:
+            key = f"{stage}:{v}"
+            if fam and all(key in r.timings for r in fam):
+                ax.loglog(ns, [r.timings[key].median for r in fam], "o-", label=v, ms=4)
+        if stage == "step" and fam:
+            ax.loglog(ns, [r.timings["floor:simplified"].median for r in fam], "k--",
+                      label="floor (Pinocchio calls), simplified", lw=1)
+        if fam:
+            for p, style in ((1, ":"), (3, "-.")):
+                ref = fam[0].timings[f"{stage}:simplified"].median * (ns / ns[0]) ** p
+                ax.loglog(ns, ref, "k" + style, lw=0.8, alpha=0.6, label=f"~ n^{p}")
+        ax.set_title(title)
+        ax.set_xlabel("n = 6 + 7 k (k arms, pose tasks)")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel("median time per call [us]")
+    axes[0].legend(fontsize=7, loc="upper left")
+    axes[1].legend(fontsize=7, loc="upper left")
+    fig.suptitle("ffct controllers vs baselines, spacecraft-<k>x7dof")
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def results_dir() -> Path:
+    """Where ``ffct bench`` writes its results: ``benchmarks/results/`` of the checkout."""
+    return Path(__file__).resolve().parents[2] / "benchmarks" / "results"
