@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import re
-import sys
-import types
 
 import pytest
 
@@ -54,15 +52,16 @@ def test_report_puts_the_papers_numbers_beside_ours(fast_report):
     assert sections[-1] == "How this report was made"
 
 
-def test_pending_slots_name_the_component_that_will_fill_them(fast_report):
+def test_the_registry_is_one_immutable_list_in_report_order(fast_report):
     _, text = fast_report
-    if report._import_optional("ffct.controllers.cooperative") is None:
-        coop = text.split("## Cooperative T beside Eq. (17)", 1)[1].split("\n## ", 1)[0]
-        assert "[[1.0005, 0.0054], [0.0015, 1.0007]]" in coop  # Eq. (17), quoted
-        assert "`ffct.controllers.cooperative`" in coop and "not part of this" in coop
-        assert len([ln for ln in coop.splitlines() if ln.strip()]) == 1  # one sentence
-    if report._import_optional("ffct.simulation.scenarios") is None:
-        assert "will come from `ffct.simulation.scenarios`" in text
+    assert isinstance(report.SECTIONS, tuple)
+    keys = [s.key for s in report.SECTIONS]
+    assert len(set(keys)) == len(keys)
+    headings = [line[3:] for line in text.splitlines() if line.startswith("## ")][1:]
+    assert headings == [s.title for s in report.SECTIONS]
+    assert [s.key for s in report.SECTIONS if s.deferred] == ["summary", "reproducibility"]
+    with pytest.raises(TypeError):
+        report.SECTIONS[0] = report.SECTIONS[1]  # type: ignore[index]
 
 
 def test_claims_summary_has_a_verdict_for_each_claim(fast_report):
@@ -74,40 +73,34 @@ def test_claims_summary_has_a_verdict_for_each_claim(fast_report):
     assert any("T within 3%" in r and "holds in part" in r for r in rows)
 
 
-def test_a_component_fills_its_slot_by_defining_report_section(tmp_path, monkeypatch):
-    report._load_sections()
-    fake = types.ModuleType("ffct.controllers.cooperative")
-    fake.report_section = lambda ctx: report.SectionOutput(
-        f"cooperative T computed by the component (fast={ctx.fast})")
-    monkeypatch.setitem(sys.modules, "ffct.controllers.cooperative", fake)
-    res = report.generate_report(tmp_path, fast=True, only=["cooperative"], log=lambda m: None)
-    text = res.path.read_text()
-    assert "cooperative T computed by the component (fast=True)" in text
-    assert res.sections == ("summary", "cooperative", "reproducibility")
+def test_a_section_is_a_build_function_and_one_entry(tmp_path):
+    built = []
 
-
-def test_a_registered_section_replaces_a_slot_and_pending_slots_say_who_provides(
-        tmp_path, monkeypatch):
-    report._load_sections()
-    monkeypatch.setitem(report.SECTIONS, "simulation", report.SECTIONS["simulation"])
-    res = report.generate_report(tmp_path, fast=True, only=["simulation"], log=lambda m: None)
-    assert "The endpoint experiment (Figs. 5-7)" in res.path.read_text()  # the module's hook
-    report.delegated_section("later", "Later", 99, ("ffct.not_yet_written",),
-                             "will come from `ffct.not_yet_written`")
-    res = report.generate_report(tmp_path, fast=True, only=["later"], log=lambda m: None)
-    assert "will come from `ffct.not_yet_written`" in res.path.read_text()
-    del report.SECTIONS["later"]
-
-    @report.section("simulation", "Closed-loop simulation", 80)
-    def _sim(ctx):
+    def extra(ctx: report.ReportContext) -> report.SectionOutput:
+        built.append(ctx.section)
         ctx.claim("a claim", "1", "1", "matches")
-        return report.SectionOutput("simulated")
+        path = ctx.path("data/extra.csv")
+        path.write_text("x\n1\n")
+        return report.SectionOutput(f"extra section (fast={ctx.fast})", (path,))
 
-    res = report.generate_report(tmp_path, fast=True, only=["simulation"], log=lambda m: None)
+    sections = (*report.SECTIONS[:2], report.Section("extra", "An extra section", extra),
+                *report.SECTIONS[2:])
+    res = report.generate_report(tmp_path, fast=True, only=["extra"], log=lambda m: None,
+                                 sections=sections)
     text = res.path.read_text()
-    assert "simulated" in text and "| 1 | a claim | 1 | 1 | **matches** |" in text
-    report.delegated_section("simulation", "slot", 80, ("nowhere",), "pending")
-    assert report.SECTIONS["simulation"].build is _sim  # a slot never replaces a section
+    assert built == ["extra"]
+    assert res.sections == ("summary", "extra", "reproducibility")
+    assert "## An extra section\n\nextra section (fast=True)" in text
+    assert "| 1 | a claim | 1 | 1 | **matches** |" in text  # the summary, built after it
+    assert text.index("## Claims checked") < text.index("## An extra section")
+    assert res.files == (tmp_path / "data/extra.csv",)
+
+
+def test_a_key_listed_twice_is_an_error(tmp_path):
+    twice = (*report.SECTIONS, report.SECTIONS[2])
+    with pytest.raises(AnalysisError, match="report sections \\['nominal'\\] are listed "
+                                            "more than once"):
+        report.generate_report(tmp_path, sections=twice, log=lambda m: None)
 
 
 def test_unknown_section_is_an_error(tmp_path):

@@ -1,0 +1,37 @@
+"""The reproduction report: the paper's results regenerated, side by side with ours.
+
+:func:`generate_report` writes ``report.md``, PNG figures and CSV tables into one
+directory (``ffct reproduce --out DIR``, ``make run``). Every number in it is
+computed when it runs; the only constants are the paper's own numbers
+(:mod:`ffct.analysis.paper`), quoted for comparison.
+
+The report is the list :data:`~ffct.report.sections.SECTIONS`, one module per
+section, each a function ``build(ctx) -> SectionOutput`` (:mod:`ffct.report.context`)
+that returns markdown and the files it wrote, using the helpers of
+:mod:`ffct.report.formatting`. A section computes through the library, writes figures
+with ``ctx.path(name)``, records each paper claim it checks with ``ctx.claim(...)``
+and may share results through ``ctx.results``; the open-loop sections share the
+nominal case through :mod:`ffct.report.shared`. Fast mode (``ctx.fast``) must keep a
+section to a second or so (tests run it).
+"""
+
+from ffct.report.context import Claim, ReportContext, Section, SectionOutput
+from ffct.report.formatting import figure, fmt, matrix, pct, sci, table
+from ffct.report.generate import ReportResult, generate_report
+from ffct.report.sections import SECTIONS
+
+__all__ = [
+    "SECTIONS",
+    "Claim",
+    "ReportContext",
+    "ReportResult",
+    "Section",
+    "SectionOutput",
+    "figure",
+    "fmt",
+    "generate_report",
+    "matrix",
+    "pct",
+    "sci",
+    "table",
+]

@@ -1,0 +1,90 @@
+"""The closed-loop predictions of Eqs. (18)-(20) from the nominal T."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ffct.analysis.closed_loop import closed_loop_prediction
+from ffct.analysis.open_loop import open_loop_error
+from ffct.analysis.paper import PAPER_KP, PAPER_KV, PAPER_T_COOPERATIVE, PAPER_T_ENDPOINT
+from ffct.controllers import FullOrderController
+from ffct.report import shared
+from ffct.report.context import ReportContext, SectionOutput
+from ffct.report.formatting import fmt, matrix, pct, sci, table
+from ffct.simulation.plant import FreeFloatingPlant
+
+__all__ = ["build"]
+
+
+def build(ctx: ReportContext) -> SectionOutput:
+    """Loop gain, bandwidth, damping and cross coupling, ours and the paper's."""
+    robot = shared.planar_robot(ctx)
+    case, err = shared.nominal(ctx)
+    ours = closed_loop_prediction(err, PAPER_KP, PAPER_KV)
+    paper = closed_loop_prediction(PAPER_T_ENDPOINT, PAPER_KP, PAPER_KV)
+    rows = []
+    for i, axis in enumerate(("x", "y")):
+        rows.append((f"loop gain K_g ({axis})", fmt(paper.loop_gain[i], 3),
+                     fmt(ours.loop_gain[i])))
+        rows.append((f"bandwidth omega ({axis}), Eq. (18) [rad/s]",
+                     fmt(paper.omega_new[i]), fmt(ours.omega_new[i])))
+        rows.append((f"damping ratio zeta ({axis}), Eq. (19)", fmt(paper.zeta_new[i]),
+                     fmt(ours.zeta_new[i])))
+        rows.append((f"equivalent mass error ({axis})", pct(paper.equivalent_mass_error[i]),
+                     pct(ours.equivalent_mass_error[i])))
+    kx_paper = float(np.abs(paper.cross_coupling).max())
+    kx_ours = float(np.abs(ours.cross_coupling).max())
+    rows.append(("cross coupling K_x: error e [m/s^2] per 1 m/s^2 on the other axis, "
+                 "Eq. (20)", fmt(kx_paper, 3), fmt(kx_ours)))
+    rows.append(("modes of the coupled loop: omega [rad/s]",
+                 ", ".join(fmt(w) for w in np.sort(np.real(paper.mode_omega))),
+                 ", ".join(fmt(w) for w in np.sort(np.real(ours.mode_omega)))))
+    # the paper's equivalence: loop gain 1 + eps <=> every model mass scaled by 1 + eps
+    eps = float(paper.equivalent_mass_error[0])
+    model = robot.with_scaled_masses(body=1 + eps, arms=1 + eps)
+    full = open_loop_error(FullOrderController(model, list(case.setup.tasks)),
+                           FreeFloatingPlant(robot), case.setup.q, case.setup.v).block(case.frame)
+    circle_w = 2 * math.pi / 4.0
+    resp = np.abs(ours.error_response(circle_w)).max()
+    text = [
+        f"The paper's PD gains, Kp = {PAPER_KP:g} 1/s^2 and Kv = {PAPER_KV:g} 1/s: nominal "
+        f"bandwidth {fmt(ours.omega, 1)} rad/s and damping ratio {fmt(ours.zeta, 2)}. With "
+        "`a = T a_des` the error obeys `e'' + T Kv e' + T Kp e = (I - T) a_ref`; Eqs. "
+        "(18)-(19) read each diagonal entry as a loop gain, Eq. (20) each off-diagonal as "
+        "a leak of the other axis' acceleration. The last row is exact for the coupled "
+        "loop (one mode per eigenvalue of T).",
+        "",
+        table(["quantity", "paper (from Eq. 16)", "ours"], rows),
+        "",
+        "**\"The loop gain is expected to change by 1.004, an amount equivalent to an error "
+        "in the mass and inertia estimates of the robot of roughly the same magnitude: "
+        "0.4%.\"** Checked: a full-order controller whose model has every mass and inertia "
+        f"{pct(eps, 1)} too large gives T = {matrix(full.T)} on the true robot, a loop "
+        "gain of exactly 1 + eps with no cross coupling. Our simplified controller's "
+        f"largest loop-gain change, {pct(np.abs(ours.equivalent_mass_error).max())}, is "
+        f"worth a {pct(np.abs(ours.equivalent_mass_error).max())} mass error, and its cross "
+        f"coupling is {fmt(kx_ours)} against the paper's {fmt(kx_paper, 3)}.",
+        "",
+        "For a reference circle of period 4 s (0.25 Hz), the steady tracking error per "
+        "unit reference acceleration is at most "
+        f"{sci(resp)} m per m/s^2 (`ClosedLoopPrediction.error_response`).",
+        "",
+        "The paper's cooperative-task statement (\"cross coupling ... approximately 0.5%, "
+        "whereas the loop gain is expected to change by 0.7%\") does not match its own "
+        f"Eq. (17), whose diagonal {matrix(np.diag(PAPER_T_COOPERATIVE)[None])} is a "
+        f"{pct(np.abs(np.diag(PAPER_T_COOPERATIVE) - 1).max())} change; the cooperative T "
+        "itself is the next component's (see the cooperative section).",
+    ]
+    ctx.claim("loop gain 1.004 equals a 0.4% mass error (Eqs. 18-19)", "0.4%",
+              f"T = {matrix(full.T)} for a {pct(eps, 1)} model mass error",
+              "holds" if abs(full.T[0, 0] - (1 + eps)) < 1e-9 else "does not hold")
+    ctx.claim("cross coupling approximately 0.008 (Eq. 20)", fmt(kx_paper, 3), fmt(kx_ours),
+              "differs (same order)" if kx_ours < 0.01 else "differs")
+    ctx.claim("only small changes to bandwidth and damping (Eqs. 18-19)",
+              f"omega {fmt(paper.omega_new.max(), 2)} rad/s, zeta {fmt(paper.zeta_new.max(), 3)}",
+              f"omega {fmt(ours.omega_new.min(), 3)}-{fmt(ours.omega_new.max(), 3)} rad/s, "
+              f"zeta {fmt(ours.zeta_new.min(), 4)}-{fmt(ours.zeta_new.max(), 4)}",
+              "holds" if np.abs(ours.loop_gain - 1).max() < 0.01 else "does not hold")
+    return SectionOutput("\n".join(text))

@@ -1,0 +1,109 @@
+"""What a report section receives and returns: the context, its claims and its output.
+
+A section is a function ``build(ctx: ReportContext) -> SectionOutput``. It computes
+through the library, writes its figures and tables with :meth:`ReportContext.path`,
+records each paper claim it checks with :meth:`ReportContext.claim` (the summary
+section collects them), and may share results with later sections through
+:attr:`ReportContext.results`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ffct.executor import Executor, SerialExecutor
+
+__all__ = ["Claim", "ReportContext", "Section", "SectionOutput"]
+
+
+@dataclass(frozen=True)
+class SectionOutput:
+    """What a section produced.
+
+    Attributes:
+        markdown: The section body (without its title).
+        files: Figures and tables it wrote (paths).
+    """
+
+    markdown: str
+    files: tuple[Path, ...] = ()
+
+
+@dataclass(frozen=True)
+class Claim:
+    """A paper claim checked against our numbers (collected into the summary).
+
+    Attributes:
+        claim: What the paper says.
+        paper: The paper's number or wording.
+        ours: Our number.
+        verdict: "holds", "holds in part", "does not hold", "matches", "differs", ...
+        section: Key of the section that checked it.
+    """
+
+    claim: str
+    paper: str
+    ours: str
+    verdict: str
+    section: str
+
+
+@dataclass
+class ReportContext:
+    """Shared state of one report run.
+
+    Attributes:
+        out: Output directory.
+        fast: Reduced mode (fewer sweep points, coarser grids, fewer samples); a
+            section must then take a second or so (the tests run it).
+        executor: Where sweeps and Monte-Carlo studies run.
+        log: Progress printer.
+        points: Points per mass sweep.
+        grid_step: Configuration-grid step [deg].
+        samples: Monte-Carlo samples.
+        results: Results shared between sections, by name.
+        claims: Claims checked so far.
+        section: Key of the section being built.
+    """
+
+    out: Path
+    fast: bool = False
+    executor: Executor = field(default_factory=SerialExecutor)
+    log: Callable[[str], None] = print
+    points: int = 61
+    grid_step: float = 15.0
+    samples: int = 200
+    results: dict[str, object] = field(default_factory=dict)
+    claims: list[Claim] = field(default_factory=list)
+    section: str = ""
+
+    def path(self, name: str) -> Path:
+        """Path of an output file in the report directory (created as needed)."""
+        p = self.out / name
+        p.parent.mkdir(parents=True, exist_ok=True)
+        return p
+
+    def claim(self, claim: str, paper: str, ours: str, verdict: str) -> None:
+        """Record a checked claim for the summary."""
+        self.claims.append(Claim(claim, paper, ours, verdict, self.section))
+
+
+@dataclass(frozen=True)
+class Section:
+    """A report section: an entry of :data:`ffct.report.sections.SECTIONS`.
+
+    Attributes:
+        key: Identifier (``ffct reproduce --section KEY``).
+        title: Heading.
+        build: ``build(ctx) -> SectionOutput``.
+        deferred: Build after every other section, though placed where it is listed
+            (the claims summary, which collects what the others found, and the
+            reproducibility note, which reports their timings).
+    """
+
+    key: str
+    title: str
+    build: Callable[[ReportContext], SectionOutput]
+    deferred: bool = False

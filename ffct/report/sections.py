@@ -1,0 +1,50 @@
+"""The report's sections, in report order: the one list of them.
+
+Adding a section is one module in :mod:`ffct.report` with a
+``build(ctx: ReportContext) -> SectionOutput`` function, and one line here.
+"""
+
+from __future__ import annotations
+
+from ffct.report import (
+    benchmarks,
+    body_sweep,
+    closed_loop,
+    configurations,
+    cooperative,
+    monte_carlo,
+    nominal,
+    operation_counts,
+    payload_sweep,
+    reproducibility,
+    setup,
+    simulation,
+    summary,
+    velocity_ablation,
+)
+from ffct.report.context import Section
+
+__all__ = ["SECTIONS"]
+
+#: Every section, in report order. Sections are built in this order too, except the
+#: deferred ones (built last: the summary collects the others' claims, the
+#: reproducibility note their timings); claims are numbered in build order.
+SECTIONS: tuple[Section, ...] = (
+    Section("summary", "Claims checked", summary.build, deferred=True),
+    Section("setup", "What is computed, and the conventions chosen", setup.build),
+    Section("nominal", "Nominal T beside Eq. (16)", nominal.build),
+    Section("cooperative", "Cooperative T beside Eq. (17)", cooperative.build),
+    Section("body-sweep", "Fig. 1: T against body mass", body_sweep.build),
+    Section("payload-sweep", "Fig. 2: T against payload mass", payload_sweep.build),
+    Section("configurations", "T over arm configurations", configurations.build),
+    Section("closed-loop", "Closed-loop predictions, Eqs. (18)-(20)", closed_loop.build),
+    Section("monte-carlo", "Simplification error against a 1% mass uncertainty",
+            monte_carlo.build),
+    Section("velocity-ablation", "Velocity ablation: f_NL with and without body velocity",
+            velocity_ablation.build),
+    Section("simulation", "Closed-loop simulation (Figs. 5-10)", simulation.build),
+    Section("operation-counts", "Operation counts", operation_counts.build),
+    Section("benchmarks", "Benchmark timings", benchmarks.build),
+    Section("reproducibility", "How this report was made", reproducibility.build,
+            deferred=True),
+)
