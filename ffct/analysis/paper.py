@@ -41,8 +41,10 @@ names each choice; :func:`paper_case` builds the analysis for one. The defaults:
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from functools import partial
+from types import MappingProxyType
 
 import numpy as np
 
@@ -133,19 +135,21 @@ PAPER_FIG7_PEAK_TO_PEAK = 0.005
 PAPER_FIG10_PEAK_TO_PEAK = (0.004, 0.010)
 
 ARMS = ("right", "left")
-OTHER_ARM = {
+#: What the other arm does, by name (:attr:`Convention.other_arm`).
+OTHER_ARM: Mapping[str, str] = MappingProxyType({
     "task": "held inertially fixed by its own endpoint task (a_des = 0)",
     "posture": "no task; the controller holds its joints (planned joint acceleration 0)",
     "passive": "no task and no torque (limp)",
     "locked": "joints rigidly locked at the mirrored pose (part of the body)",
-}
-PAYLOADS = {
+})
+#: Payload models, by name (:attr:`Convention.payload`).
+PAYLOADS: Mapping[str, str] = MappingProxyType({
     "none": "no payload",
     "tip": "point mass at the moved endpoint",
     "split": "half the mass as a point mass at each endpoint",
     "other": "point mass at the other endpoint",
     "disc": "uniform disc centred on the moved endpoint (rotational inertia m r^2 / 2)",
-}
+})
 
 
 @dataclass(frozen=True)

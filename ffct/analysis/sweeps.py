@@ -26,6 +26,7 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from itertools import product
+from types import MappingProxyType
 
 import numpy as np
 import pinocchio as pin
@@ -55,13 +56,13 @@ __all__ = [
 ]
 
 #: Mass groups a sweep can scale, with what each factor multiplies.
-PARAMETERS: dict[str, str] = {
+PARAMETERS: Mapping[str, str] = MappingProxyType({
     "body": "body mass and rotational inertia (the paper's Fig. 1)",
     "body-mass": "body mass only (rotational inertia about its centre of mass kept)",
     "body-inertia": "body rotational inertia only (mass kept)",
     "payload": "mass and inertia of every payload (the paper's Fig. 2)",
     "arms": "mass and inertia of every arm link",
-}
+})
 
 METHODS = ("forward-dynamics", "closed-form")
 

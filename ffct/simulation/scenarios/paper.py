@@ -12,8 +12,9 @@ The one place the simulation layer names the paper's set-up (Figs. 5-10):
 
 The simulator, the feedback law and the plants below this layer keep their own
 defaults; the scenarios pass these values explicitly (:func:`paper_pd`,
-:func:`paper_settings`). :mod:`ffct.analysis.paper` re-exports everything here
-beside the open-loop numbers (Eqs. 16-17, operation counts).
+:func:`paper_settings`). The analysis layer's ``paper`` module re-exports everything
+here beside the open-loop numbers (Eqs. 16-17, operation counts); code above this
+layer takes the paper from there.
 """
 
 from __future__ import annotations
