@@ -7,10 +7,15 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.ffct-installed
 EXTRAS ?= test,plot,dev,dask,mujoco
 OUT    ?= reproduction
+# The editable install maps module names to files when it is made, so adding or
+# removing a module needs a reinstall: the stamp depends on the list of modules.
+MODULES := $(VENV)/.ffct-modules
+_ := $(shell mkdir -p $(VENV) && find ffct -name '*.py' | LC_ALL=C sort > $(MODULES).new \
+       && (cmp -s $(MODULES).new $(MODULES) || mv $(MODULES).new $(MODULES)); rm -f $(MODULES).new)
 
 .PHONY: run test lint bench clean venv
 
-$(STAMP): pyproject.toml CMakeLists.txt $(wildcard urdf/*.urdf)
+$(STAMP): pyproject.toml CMakeLists.txt $(wildcard urdf/*.urdf) $(MODULES)
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[$(EXTRAS)]'
