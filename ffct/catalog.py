@@ -32,7 +32,7 @@ import pinocchio as pin
 
 from ffct import spacecraft
 from ffct.errors import UnknownRobotError
-from ffct.robot import Robot, _read_urdf, load_robot, lock_joints
+from ffct.robot import Robot, build_model, load_robot
 
 
 def urdf_dir() -> Path:
@@ -101,8 +101,11 @@ def _spacecraft_dual_7dof() -> Robot:
                       name="spacecraft-dual-7dof")
 
 
-def _erd_urdf(robot: str) -> str:
-    """Path of an example-robot-data URDF, without loading meshes."""
+def example_robot_urdf(robot: str) -> str:
+    """Path of example-robot-data's URDF of ``robot`` ("panda", "talos", ...).
+
+    The file is located without loading meshes or building a model.
+    """
     from example_robot_data.robots_loader import ROBOTS, getModelPath  # lazy: slow import
 
     loader = ROBOTS[robot]
@@ -116,8 +119,9 @@ BUS_SIZE = (1.2, 1.2, 1.0)  # [m]
 
 
 def _panda_spacecraft() -> Robot:
-    model = _read_urdf(_erd_urdf("panda"), "free-flyer")
-    model = lock_joints(model, ["panda_finger_joint1", "panda_finger_joint2"])
+    # finger_joint2 mimics finger_joint1: locking the leader locks both
+    model = build_model(example_robot_urdf("panda"), "free-flyer",
+                        locked_joints=["panda_finger_joint1"])
     # The Panda's base link is mounted on the top face of the bus: bus centre 0.5 m below.
     bus = pin.Inertia.FromBox(BUS_MASS, *BUS_SIZE)
     model.inertias[1] = model.inertias[1] + pin.SE3(np.eye(3), np.array([0, 0, -0.5])).act(bus)
@@ -127,10 +131,10 @@ def _panda_spacecraft() -> Robot:
 
 
 def _baxter_free_flyer() -> Robot:
-    model = _read_urdf(_erd_urdf("baxter"), "free-flyer")
-    model = lock_joints(model, ["head_pan", "l_gripper_l_finger_joint",
-                                "l_gripper_r_finger_joint", "r_gripper_l_finger_joint",
-                                "r_gripper_r_finger_joint"])
+    # each gripper's r_finger joint mimics its l_finger joint: locked with it
+    model = build_model(example_robot_urdf("baxter"), "free-flyer",
+                        locked_joints=["head_pan", "l_gripper_l_finger_joint",
+                                       "r_gripper_l_finger_joint"])
     return Robot(model, "free-flyer", name="baxter-free-flyer",
                  endpoints={"left": "left_gripper", "right": "right_gripper"},
                  source="example-robot-data baxter, free-flyer root, head and grippers locked")

@@ -31,6 +31,18 @@ class RobotFileError(FfctError, OSError):
         super().__init__(f"cannot load robot description '{path}': {reason}")
 
 
+class UrdfError(RobotFileError):
+    """A URDF element that is wrong and cannot be repaired.
+
+    Attributes:
+        element: The element, e.g. ``"joint 'j1' <axis>"`` or ``"link 'l1'"``.
+    """
+
+    def __init__(self, path: str, element: str, reason: str) -> None:
+        self.element = element
+        super().__init__(path, f"{element}: {reason}")
+
+
 class UnknownRobotError(FfctError, KeyError):
     """A catalog robot name that does not exist and is not a file."""
 
@@ -107,6 +119,56 @@ class EndpointError(FfctError, ValueError):
 
 class InvalidMassError(FfctError, ValueError):
     """A non-positive mass or scale factor, or an inertia that is not positive definite."""
+
+
+class LinkInertialError(InvalidMassError):
+    """A link's mass properties in a URDF that are missing, unreadable or unphysical.
+
+    Attributes:
+        path: The URDF file.
+        link: The link's name.
+        joint: The joint that moves the link (``"root_joint"`` for the body of a
+            floating robot, ``""`` for a link fixed to the world).
+    """
+
+    def __init__(self, path: str, link: str, joint: str, reason: str) -> None:
+        self.path = path
+        self.link = link
+        self.joint = joint
+        where = f"moved by joint '{joint}'" if joint else "fixed to the world"
+        super().__init__(f"'{path}': link '{link}' ({where}): {reason}")
+
+
+class MasslessJointError(InvalidMassError):
+    """Moving joints that move no mass: the forward dynamics would divide by zero.
+
+    Attributes:
+        joints: The joints' names.
+    """
+
+    def __init__(self, robot: str, joints: Iterable[str]) -> None:
+        self.joints = tuple(joints)
+        names = ", ".join(f"'{j}'" for j in self.joints)
+        super().__init__(
+            f"robot '{robot}': joint(s) {names} move no mass (every link they carry has "
+            "zero mass, or no inertia about their axes), so the joint-space mass matrix is "
+            "singular: forward dynamics (pin.aba) divides by zero and no torque can "
+            f"accelerate them; lock them (locked_joints={list(self.joints)!r}) or give "
+            "their links mass and inertia")
+
+
+class MimicJointError(FfctError, ValueError):
+    """A mimic joint that ffct cannot honour as the URDF asks.
+
+    Attributes:
+        joint: The mimic joint.
+        leader: The joint it follows.
+    """
+
+    def __init__(self, joint: str, leader: str, reason: str) -> None:
+        self.joint = joint
+        self.leader = leader
+        super().__init__(f"joint '{joint}' mimics joint '{leader}': {reason}")
 
 
 class ConfigurationError(FfctError, ValueError):
@@ -195,3 +257,11 @@ class GraspError(FfctError, ValueError):
     Bad grasp frames or kinds, grasp points too close together, or a configuration
     in which the hands are not where the grasp places them.
     """
+
+
+class FfctWarning(UserWarning):
+    """Root of every warning ffct issues (filter them with this category)."""
+
+
+class UrdfRepairWarning(FfctWarning):
+    """A defect in a URDF file that ffct repaired while loading it (the file is unchanged)."""

@@ -121,13 +121,16 @@ def test_locked_joints_and_fixed_base():
 
 
 def test_arm_discovery_needs_a_single_chain():
-    from ffct.catalog import _erd_urdf
+    from ffct.catalog import example_robot_urdf
 
-    with pytest.raises(ffct.EndpointError, match="branches into.*finger"):
-        ffct.load_robot(_erd_urdf("panda"))
-    arm = ffct.load_robot(_erd_urdf("panda"),
+    # the Panda's finger_joint2 mimics finger_joint1: refused unless the leader is locked
+    with pytest.raises(ffct.MimicJointError, match="panda_finger_joint2.*panda_finger_joint1"):
+        ffct.load_robot(example_robot_urdf("panda"))
+    arm = ffct.load_robot(example_robot_urdf("panda"),
                           locked_joints=["panda_finger_joint1", "panda_finger_joint2"]).arms
     assert len(arm) == 1 and arm[0].name == "panda" and arm[0].dof == 7
+    with pytest.raises(ffct.EndpointError, match="branches into.*head_2_joint"):
+        ffct.load_robot(example_robot_urdf("talos"))  # the torso carries arms and head
 
 
 def test_continuous_joint_angles(tmp_path, planar):

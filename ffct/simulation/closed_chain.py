@@ -44,6 +44,7 @@ import pinocchio as pin
 
 from ffct.errors import ConfigurationError
 from ffct.objects import CooperativeSystem
+from ffct.robot import StateSpace
 
 LWA = pin.LOCAL_WORLD_ALIGNED
 
@@ -96,11 +97,12 @@ class ClosedChainResponse:
     grasp_wrenches: np.ndarray
 
 
-class ClosedChainPlant:
+class ClosedChainPlant(StateSpace):
     """Truth model of a robot holding an object: constrained forward dynamics.
 
     Implements :class:`ffct.simulation.plant.Plant`. The state is in system
-    coordinates (``plant.nq``, ``plant.nv``), the torques too (``plant.robot.n_joints
+    coordinates (``plant.nq``, ``plant.nv``, checked by ``plant.check_q`` and
+    ``plant.check_v``), the torques too (``plant.robot.n_joints
     = nv - body_nv``); the pin joint of two point grasps is free, its torque entry
     ignored.
 
@@ -157,16 +159,6 @@ class ClosedChainPlant:
         self._out_of_plane = [2, 3, 4] if system.planar else []
         self._kin = model.createData()
 
-    @property
-    def nq(self) -> int:
-        """Size of the state's configuration (system coordinates)."""
-        return self.model.nq
-
-    @property
-    def nv(self) -> int:
-        """Size of the state's velocity (system coordinates)."""
-        return self.model.nv
-
     def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray,
                          body_wrench: np.ndarray | None = None) -> np.ndarray:
         """System accelerations (nv,) under joint torques and an optional body wrench.
@@ -204,8 +196,8 @@ class ClosedChainPlant:
         Raises:
             ConfigurationError: Wrong sizes or non-finite entries.
         """
-        q = self.system.check_q(q)
-        v = self.system.check_v(v)
+        q = self.check_q(q)
+        v = self.check_v(v)
         tau = np.asarray(tau, dtype=float)
         if tau.shape != (self.robot.n_joints,) or not np.all(np.isfinite(tau)):
             raise ConfigurationError("tau", f"expected a finite vector of shape "
@@ -222,7 +214,7 @@ class ClosedChainPlant:
         pin.forwardKinematics(self.model, kin, q, v, qdd)
         pin.updateFramePlacements(self.model, kin)
         j = system.object_joint_id
-        w_obj = system._object_wrench(kin, kin.a[j] - kin.oMi[j].actInv(self.model.gravity))
+        w_obj = system.object_inertial_wrench(kin, kin.a[j] - kin.oMi[j].actInv(self.model.gravity))
         origin = kin.oMf[system.object_frame_id].translation
         p = [kin.oMf[f].translation for f in system.hand_frame_ids]
         w_closing = np.zeros(6)  # the closing hand's wrench on the object

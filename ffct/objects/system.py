@@ -1,237 +1,29 @@
-"""Grasped objects: a rigid object held by two hands, and the closed chain they form.
+"""Robot + grasped object as one Pinocchio model, with the closure at the closing hand.
 
-The paper's second task (cooperative-arm object manipulation): both arm endpoints
-grasp one object and the controller moves the object, "expressing closed kinematic
-chains as velocity constraints" (Koningstein et al., the paper's Ref. 5).
-
-Three pieces:
-
-- :class:`RigidObject`: mass, centre of mass and rotational inertia, in the object
-  frame (the frame whose motion the cooperative controllers control).
-- :class:`Grasp`: which two frames hold the object, where each sits in the object
-  frame, and how: ``"rigid"`` (the hand and the object cannot move relative to each
-  other) or ``"point"`` (the hand holds one point of the object, which may turn
-  about it: a pin for a planar robot, whose two-link arms control positions only).
-- :class:`CooperativeSystem`: robot + object + grasp as one Pinocchio model. The
-  object rides on one hand, the *carrier* (a rigid grasp is preferred; it is welded
-  to that hand's link, or pinned to it by a passive revolute joint when both grasps
-  are points), and the loop is closed at the other hand, the *closing* hand, by the
-  closure: the closing hand's frame and the object's *grasp site* (where the grasp
-  puts that hand) coincide.
-
-Conventions. Inertial quantities are Pinocchio LOCAL_WORLD_ALIGNED: world axes at
-the frame origin, linear rows before angular rows. A wrench is (force [N], moment
-[N m]) in world axes about a stated point. Planar robots use the rows x, y and
-theta (0, 1, 5) of every 6D quantity.
-
-State. The system's configuration is the robot's, plus the passive joint's angle
-for two point grasps on a planar robot (:attr:`CooperativeSystem.nq` and
-:meth:`CooperativeSystem.configuration` convert); integrate it with
-``pin.integrate(system.model, q, v * dt)``.
+See :mod:`ffct.objects` for the conventions (frames, rows, state).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 
 from ffct.errors import GraspError, InvalidMassError
-from ffct.robot import Robot, _check_inertia_matrix
+from ffct.objects.grasp import Grasp
+from ffct.objects.rigid_object import RigidObject
+from ffct.robot import Robot, StateSpace
 from ffct.tasks import PLANAR_ROWS
 
 LWA = pin.LOCAL_WORLD_ALIGNED
-
-#: Grasp kinds: a rigid grasp transmits a full wrench, a point grasp only a force.
-GRASP_KINDS = ("rigid", "point")
-
-#: Mass of the object the paper's robot manipulates cooperatively (Eq. 17) [kg].
-PAPER_OBJECT_MASS = 6.9
 
 #: Closest two grasp points may be [m]: the squeeze direction is the line between them.
 MIN_GRASP_SEPARATION = 1e-3
 
 
-def _as_vec3(x: object, what: str) -> np.ndarray:
-    arr = np.asarray(x, dtype=float).reshape(-1)
-    if arr.size == 2:
-        arr = np.r_[arr, 0.0]
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
-        raise InvalidMassError(f"{what}: expected a finite 2- or 3-vector, got {x!r}")
-    return arr
-
-
-def _frozen(arr: np.ndarray) -> np.ndarray:
-    arr = np.array(arr, dtype=float)
-    arr.flags.writeable = False
-    return arr
-
-
-@dataclass(frozen=True)
-class RigidObject:
-    """A rigid object to be grasped.
-
-    Attributes:
-        mass: Mass [kg], positive.
-        com: Centre of mass in the object frame [m], (3,) (a 2-vector gets z = 0).
-        inertia: Rotational inertia about the centre of mass, object-frame axes
-            [kg m^2], (3, 3) symmetric positive semi-definite; a scalar ``I`` means
-            ``I`` about every axis (a planar object's z inertia, kept valid in 3D).
-            Default: a point mass.
-        name: Name of the object frame in the system model.
-
-    Raises:
-        InvalidMassError: Non-positive or non-finite mass, or an invalid inertia.
-    """
-
-    mass: float
-    com: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    inertia: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
-    name: str = "object"
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.name, str) or not self.name:
-            raise InvalidMassError(f"object name must be a non-empty string, got {self.name!r}")
-        try:
-            mass = float(self.mass)
-        except (TypeError, ValueError):
-            raise InvalidMassError(f"object '{self.name}': mass must be a number, got "
-                                   f"{self.mass!r}") from None
-        inertia = np.asarray(self.inertia, dtype=float)
-        if inertia.ndim == 0:
-            inertia = float(inertia) * np.eye(3)
-        _check_inertia_matrix(f"object '{self.name}'", mass, inertia, strict=False)
-        object.__setattr__(self, "mass", mass)
-        object.__setattr__(self, "com", _frozen(_as_vec3(self.com, f"object '{self.name}' com")))
-        object.__setattr__(self, "inertia", _frozen(inertia))
-
-    @classmethod
-    def box(cls, mass: float, size: Sequence[float], com: Sequence[float] = (0.0, 0.0, 0.0),
-            name: str = "object") -> RigidObject:
-        """A uniform solid box, edges ``size = (a, b, c)`` [m] along the object axes.
-
-        Its inertia about the centre of mass is ``m (b^2 + c^2) / 12`` etc.
-        """
-        a, b, c = (float(s) for s in size)
-        if not all(math.isfinite(s) and s >= 0.0 for s in (a, b, c)):
-            raise InvalidMassError(f"object '{name}': box edges must be >= 0, got {size!r}")
-        inertia = float(mass) / 12.0 * np.diag([b * b + c * c, a * a + c * c, a * a + b * b])
-        return cls(mass, np.asarray(com, float), inertia, name)
-
-    def spatial_inertia(self) -> pin.Inertia:
-        """The object's spatial inertia in the object frame."""
-        return pin.Inertia(self.mass, self.com.copy(), self.inertia.copy())
-
-    def scaled(self, factor: float) -> RigidObject:
-        """The same object with mass and inertia multiplied by ``factor``."""
-        return RigidObject(self.mass * factor, self.com, self.inertia * factor, self.name)
-
-
-def _se3(placement: object, what: str) -> pin.SE3:
-    if isinstance(placement, pin.SE3):
-        return placement.copy()
-    arr = np.asarray(placement, dtype=float)
-    if arr.shape == (4, 4) and np.all(np.isfinite(arr)):
-        rot = arr[:3, :3]
-        if np.allclose(rot @ rot.T, np.eye(3), atol=1e-9) and np.linalg.det(rot) > 0:
-            return pin.SE3(rot.copy(), arr[:3, 3].copy())
-    raise GraspError(f"{what}: expected a pin.SE3 or a 4x4 homogeneous transform, got "
-                     f"{placement!r}")
-
-
-@dataclass(frozen=True)
-class Grasp:
-    """How two hands hold an object.
-
-    Attributes:
-        frames: The two grasping frames (usually the arms' endpoints), e.g.
-            ``("left_tip", "right_tip")``. Results list the hands in this order.
-        placements: Placement of each grasping frame in the object frame
-            (``object_M_hand``): where the hand holds the object. For a point grasp
-            only the translation (the held point) matters.
-        kinds: ``"rigid"`` or ``"point"`` per hand (see :data:`GRASP_KINDS`).
-
-    Raises:
-        GraspError: Not two distinct frames, unknown kinds, or bad placements.
-    """
-
-    frames: tuple[str, str]
-    placements: tuple[pin.SE3, pin.SE3]
-    kinds: tuple[str, str] = ("rigid", "rigid")
-
-    def __post_init__(self) -> None:
-        frames = tuple(self.frames) if not isinstance(self.frames, str) else (self.frames,)
-        if len(frames) != 2 or not all(isinstance(f, str) for f in frames):
-            raise GraspError(f"a grasp needs two frame names, got {self.frames!r}")
-        if frames[0] == frames[1]:
-            raise GraspError(f"both hands grasp with frame '{frames[0]}'; the two grasp "
-                             "frames must differ")
-        kinds = (self.kinds,) * 2 if isinstance(self.kinds, str) else tuple(self.kinds)
-        if len(kinds) != 2 or any(k not in GRASP_KINDS for k in kinds):
-            raise GraspError(f"grasp kinds must be two of {', '.join(GRASP_KINDS)}; got "
-                             f"{self.kinds!r}")
-        placements = tuple(self.placements)
-        if len(placements) != 2:
-            raise GraspError(f"a grasp needs two placements, got {len(placements)}")
-        placements = tuple(_se3(p, f"placement of '{f}' in the object frame")
-                           for p, f in zip(placements, frames, strict=True))
-        object.__setattr__(self, "frames", frames)
-        object.__setattr__(self, "kinds", kinds)
-        object.__setattr__(self, "placements", placements)
-
-    @classmethod
-    def at_configuration(cls, robot: Robot, q: object, frames: Sequence[str] | None = None,
-                         kinds: Sequence[str] | str | None = None,
-                         object_pose: pin.SE3 | Sequence[float] | None = None) -> Grasp:
-        """The grasp of an object where the hands are at configuration ``q``.
-
-        Args:
-            robot: The robot.
-            q: Robot configuration at grasp time (robot.nq,).
-            frames: Grasping frames; default the first two arms' endpoints.
-            kinds: Grasp kind(s); default ``"point"`` for a planar robot (two-link
-                arms control their endpoint positions only, the object turns about
-                them) and ``"rigid"`` otherwise.
-            object_pose: Object frame in the world: a ``pin.SE3``, or ``(x, y,
-                theta)`` [m, rad] for a planar robot. Default: at the midpoint of the
-                two grasping frames, with the robot body's orientation.
-
-        Raises:
-            GraspError: Fewer than two arms, or bad kinds.
-            FrameNotFoundError: A grasping frame does not exist.
-        """
-        if frames is None:
-            if len(robot.arms) < 2:
-                raise GraspError(f"robot '{robot.name}' has {len(robot.arms)} arm(s); a "
-                                 "cooperative grasp needs two")
-            frames = (robot.arms[0].endpoint, robot.arms[1].endpoint)
-        frames = tuple(frames)
-        if len(frames) != 2:
-            raise GraspError(f"a grasp needs two frame names, got {frames!r}")
-        if kinds is None:
-            kinds = "point" if robot.base == "planar" else "rigid"
-        hands = [robot.frame_placement(q, f) for f in frames]
-        if object_pose is None:
-            body = robot.body_pose(q) if robot.base != "fixed" else pin.SE3.Identity()
-            world_object = pin.SE3(body.rotation,
-                                   0.5 * (hands[0].translation + hands[1].translation))
-        elif isinstance(object_pose, pin.SE3):
-            world_object = object_pose.copy()
-        else:
-            arr = np.asarray(object_pose, dtype=float).reshape(-1)
-            if robot.base != "planar" or arr.shape != (3,) or not np.all(np.isfinite(arr)):
-                raise GraspError("object_pose: a pin.SE3, or (x, y, theta) for a planar "
-                                 f"robot; got {object_pose!r}")
-            world_object = pin.SE3(pin.utils.rotate("z", arr[2]), np.r_[arr[:2], 0.0])
-        object_world = world_object.inverse()
-        placements = (object_world * hands[0], object_world * hands[1])
-        return cls((frames[0], frames[1]), placements, kinds)  # type: ignore[arg-type]
-
-
-class CooperativeSystem:
+class CooperativeSystem(StateSpace):
     """A robot holding a rigid object with two hands: one Pinocchio model, one closure.
 
     Args:
@@ -448,16 +240,6 @@ class CooperativeSystem:
 
     # ------------------------------------------------------------------ coordinates
     @property
-    def nq(self) -> int:
-        """Size of the system configuration (the robot's, plus the pin joint's)."""
-        return self.model.nq
-
-    @property
-    def nv(self) -> int:
-        """Size of the system velocity."""
-        return self.model.nv
-
-    @property
     def object_frame(self) -> str:
         """Name of the object frame in :attr:`model`."""
         return self.object.name
@@ -466,14 +248,6 @@ class CooperativeSystem:
     def default_task_kind(self) -> str:
         """Object task kind the controllers use by default: "xytheta" or "pose"."""
         return "xytheta" if self.planar else "pose"
-
-    def check_q(self, q: object, what: str = "q") -> np.ndarray:
-        """``q`` as a float array of the system's size (see :meth:`Robot.check_q`)."""
-        return self.assembly.check_q(q, what)
-
-    def check_v(self, v: object, what: str = "v") -> np.ndarray:
-        """``v`` as a float array of the system's size."""
-        return self.assembly.check_v(v, what)
 
     def robot_configuration(self, q: object) -> np.ndarray:
         """The robot's configuration (robot.nq,) within a system configuration."""
@@ -628,9 +402,9 @@ class CooperativeSystem:
         d = self.data
         pin.forwardKinematics(self.model, d, q, v, self.check_v(qdd, "qdd"))
         j = self.object_joint_id
-        return self._object_wrench(d, d.a[j] - d.oMi[j].actInv(self.model.gravity))
+        return self.object_inertial_wrench(d, d.a[j] - d.oMi[j].actInv(self.model.gravity))
 
-    def _object_wrench(self, data: pin.Data, accel: pin.Motion) -> np.ndarray:
+    def object_inertial_wrench(self, data: pin.Data, accel: pin.Motion) -> np.ndarray:
         """The object's inertial wrench about its frame origin, world axes.
 
         From ``data.v`` and ``data.oMi`` and the object joint's gravity-free spatial
@@ -649,32 +423,4 @@ class CooperativeSystem:
         return (f"CooperativeSystem(robot={self.robot.name!r}, object={self.object.name!r} "
                 f"{self.object.mass:.4g} kg, grasp={self.grasp.frames} {kinds}, nv={self.nv})")
 
-
-def paper_cooperative_system(body_factor: float = 1.0,
-                             object_factor: float = 1.0) -> CooperativeSystem:
-    """The paper's cooperative set-up (Eq. 17), with the conventions ffct chose.
-
-    The Table 1 robot (``planar-two-arm``) at its ready configuration (shoulders
-    45 deg, elbows 90 deg) holds a 6.9 kg object with both endpoints, each a point
-    grasp (the object may turn about each endpoint; the paper gives no wrists). The
-    object is a uniform box spanning the grasp points: 0.10 m deep (x), as long as
-    the hands are apart (y, 0.310 m), 0.05 m high; its frame sits at the midpoint of
-    the endpoints with the body's axes. The paper does not give the object's
-    geometry; these choices are ffct's.
-
-    Args:
-        body_factor: Factor on the body mass and inertia (the paper's Fig. 1 sweep).
-        object_factor: Factor on the object mass and inertia (Fig. 2).
-    """
-    from ffct.catalog import load, ready_configuration
-
-    robot = load("planar-two-arm")
-    q = ready_configuration(robot)
-    hands = robot.endpoint_positions(q)
-    length = float(np.linalg.norm(hands["left"] - hands["right"]))
-    obj = RigidObject.box(PAPER_OBJECT_MASS, (0.10, length, 0.05))
-    system = CooperativeSystem.grasping(robot, obj, q)
-    if body_factor != 1.0 or object_factor != 1.0:
-        system = system.with_scaled_masses(body=body_factor, obj=object_factor)
-    return system
 

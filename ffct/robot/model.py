@@ -16,12 +16,7 @@ inertial endpoint quantities in LOCAL_WORLD_ALIGNED (world axes at the frame ori
 from __future__ import annotations
 
 import math
-import os
-import xml.etree.ElementTree as ET
-from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field, replace
-from pathlib import Path
-from typing import Literal
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -30,15 +25,22 @@ from ffct.errors import (
     ArmNotFoundError,
     BaseKindError,
     ConfigurationError,
-    EndpointError,
-    FrameNotFoundError,
     InvalidMassError,
     JointNotFoundError,
+    MimicJointError,
     PlanarModelError,
-    RobotFileError,
 )
+from ffct.robot.arms import Arm, find_arms, index_ranges, shared_joints
+from ffct.robot.inertia import check_inertia, check_joint_bodies, check_moving_mass
+from ffct.robot.payloads import (
+    Payload,
+    attach_payloads,
+    check_factor,
+    frame_index,
+    scale_link_masses,
+)
+from ffct.robot.state import StateSpace
 
-BaseKind = Literal["free-flyer", "planar", "fixed"]
 BASE_KINDS: tuple[str, ...] = ("free-flyer", "planar", "fixed")
 
 #: Number of body velocity coordinates (the unactuated block of v) per base kind.
@@ -46,105 +48,26 @@ BODY_NV = {"free-flyer": 6, "planar": 3, "fixed": 0}
 #: Number of body configuration coordinates per base kind.
 BODY_NQ = {"free-flyer": 7, "planar": 4, "fixed": 0}
 _ROOT_JOINT_TYPE = {"free-flyer": "JointModelFreeFlyer", "planar": "JointModelPlanar"}
-_FLOATING_TYPES = {"JointModelFreeFlyer", "JointModelPlanar", "JointModelSpherical",
-                   "JointModelSphericalZYX", "JointModelTranslation"}
+#: Pinocchio joint types that float (a root joint of one of these cannot be locked).
+FLOATING_JOINT_TYPES = frozenset({"JointModelFreeFlyer", "JointModelPlanar",
+                                  "JointModelSpherical", "JointModelSphericalZYX",
+                                  "JointModelTranslation"})
 
 
-@dataclass(frozen=True)
-class Arm:
-    """A joint chain leaving the robot body, ending at an endpoint frame.
-
-    Attributes:
-        name: Arm name ("left", "right", "arm", ...).
-        joint_names: Joint names from the body outwards.
-        joint_ids: Pinocchio joint indices, same order.
-        q_indices: Indices of the arm's coordinates in q.
-        v_indices: Indices of the arm's coordinates in v (the arm's columns).
-        endpoint: Name of the endpoint frame.
-        endpoint_id: Pinocchio frame index of the endpoint.
-    """
-
-    name: str
-    joint_names: tuple[str, ...]
-    joint_ids: tuple[int, ...]
-    q_indices: tuple[int, ...]
-    v_indices: tuple[int, ...]
-    endpoint: str
-    endpoint_id: int
-
-    @property
-    def dof(self) -> int:
-        """Number of velocity coordinates of the arm."""
-        return len(self.v_indices)
-
-
-@dataclass(frozen=True)
-class Payload:
-    """A rigid payload attached to a frame.
-
-    Attributes:
-        name: Payload name; a frame of that name marks its centre of mass.
-        frame: Frame the payload is attached to.
-        mass: Mass [kg].
-        com: Centre of mass in the attachment frame [m], shape (3,).
-        inertia: Rotational inertia about the centre of mass, attachment-frame axes
-            [kg m^2], shape (3, 3).
-    """
-
-    name: str
-    frame: str
-    mass: float
-    com: np.ndarray = field(repr=False)
-    inertia: np.ndarray = field(repr=False)
-
-    def scaled(self, factor: float) -> Payload:
-        """The same payload with mass and inertia multiplied by ``factor``."""
-        return Payload(self.name, self.frame, self.mass * factor, self.com,
-                       self.inertia * factor)
-
-
-def _check_inertia_matrix(what: str, mass: float, inertia: np.ndarray,
-                          strict: bool = True) -> None:
-    if not (np.isfinite(mass) and mass > 0.0):
-        raise InvalidMassError(f"{what}: mass must be positive and finite, got {mass!r} kg")
-    inertia = np.asarray(inertia, dtype=float)
-    if inertia.shape != (3, 3) or not np.all(np.isfinite(inertia)):
-        raise InvalidMassError(f"{what}: inertia must be a finite 3x3 matrix")
-    if not np.allclose(inertia, inertia.T, atol=1e-12 * max(1.0, np.abs(inertia).max())):
-        raise InvalidMassError(f"{what}: inertia matrix is not symmetric")
-    eig = np.linalg.eigvalsh(inertia)
-    tol = 1e-12 * max(1.0, float(np.abs(eig).max()))
-    if (strict and eig.min() <= 0.0) or eig.min() < -tol:
-        kind = "positive definite" if strict else "positive semi-definite"
-        raise InvalidMassError(
-            f"{what}: inertia must be {kind}; its principal moments are "
-            f"{', '.join(f'{e:.4g}' for e in eig)} kg m^2")
-
-
-def _scaled_inertia(inertia: pin.Inertia, factor: float) -> pin.Inertia:
-    """Scale mass and rotational inertia together, keeping the centre of mass."""
-    return pin.Inertia(inertia.mass * factor, inertia.lever.copy(), inertia.inertia * factor)
-
-
-def _arm_name(joint_names: Sequence[str]) -> str:
-    tokens = [n.split("_") for n in joint_names]
-    common: list[str] = []
-    for parts in zip(*tokens, strict=False):
-        if all(p == parts[0] for p in parts):
-            common.append(parts[0])
-        else:
-            break
-    if len(joint_names) == 1:  # a single joint: its name minus the last token
-        common = tokens[0][:-1]
-    return "_".join(common)
-
-
-class Robot:
+class Robot(StateSpace):
     """A free-floating (or fixed-base) robot: a Pinocchio model plus its structure.
 
-    Build robots with :func:`load_robot`, :func:`ffct.catalog.load` or
+    Build robots with :func:`~ffct.robot.load_robot`, :func:`ffct.catalog.load` or
     :meth:`Robot.from_model`; do not mutate ``robot.model`` (derive new robots with
     :meth:`with_payload` and :meth:`with_scaled_masses` instead).
+
+    The model is validated when the robot is built: the root joint matches the
+    base kind, every joint's body has a mass >= 0 and a positive semi-definite
+    inertia, a floating body has a positive mass and (free-flyer) a positive-
+    definite inertia, there are no mimic joints (Pinocchio's forward dynamics does
+    not support them), and every moving joint moves mass (massless links are fine
+    where they carry further links with mass; see
+    :func:`ffct.robot.inertia.massless_joints`).
 
     Attributes:
         model: The Pinocchio model (payloads included). Gravity is zero unless the
@@ -185,7 +108,10 @@ class Robot:
             BaseKindError: Unknown base kind, or the model's root joint does not match.
             PlanarModelError: A planar base with joints acting out of the plane.
             EndpointError, FrameNotFoundError: Bad endpoint specification.
-            InvalidMassError: A non-positive body mass or inertia.
+            InvalidMassError: A negative mass, an invalid inertia, or a non-positive
+                body mass or inertia.
+            MasslessJointError: Moving joints that move no mass.
+            MimicJointError: The model has mimic joints.
         """
         if base not in BASE_KINDS:
             raise BaseKindError(base, BASE_KINDS)
@@ -200,12 +126,15 @@ class Robot:
         self._check_root()
         if base == "planar":
             self._check_planar()
+        self._check_mimic()
+        check_joint_bodies(bare, self.name)
         self._check_body_mass()
+        check_moving_mass(bare, self.name, first=self.body_joint_id + 1)
         self.payloads: tuple[Payload, ...] = ()
         self.model: pin.Model = bare
         self._endpoint_spec = endpoints
-        self.arms: tuple[Arm, ...] = self._find_arms(endpoints)
-        self.model = self._assemble(tuple(payloads))
+        self.arms: tuple[Arm, ...] = find_arms(bare, base, endpoints, self.name)
+        self.model = attach_payloads(bare, tuple(payloads))
         self.payloads = tuple(payloads)
         self._data = self.model.createData()
 
@@ -219,7 +148,7 @@ class Robot:
         m = self._bare_model
         root_type = m.joints[1].shortname() if m.njoints > 1 else ""
         if self.base == "fixed":
-            if root_type in _FLOATING_TYPES and m.parents[1] == 0:
+            if root_type in FLOATING_JOINT_TYPES and m.parents[1] == 0:
                 raise BaseKindError(
                     self.base, BASE_KINDS,
                     f"base='fixed' but the model's root joint '{m.names[1]}' is a "
@@ -244,13 +173,17 @@ class Robot:
         if out_of_plane:
             raise PlanarModelError(out_of_plane)
 
-    def _check_body_mass(self) -> None:
+    def _check_mimic(self) -> None:
         m = self._bare_model
-        for j in range(1, m.njoints):
-            if not m.inertias[j].mass >= 0.0:
-                raise InvalidMassError(f"robot '{self.name}': the link carried by joint "
-                                       f"'{m.names[j]}' has a negative mass "
-                                       f"{m.inertias[j].mass:.4g} kg")
+        for mimic, leader in zip(m.mimicking_joints, m.mimicked_joints, strict=True):
+            raise MimicJointError(
+                m.names[mimic], m.names[leader],
+                "ffct's plants use Pinocchio's forward dynamics (pin.aba), which does not "
+                "support mimic joints; build the model without them and lock the joint "
+                f"they follow (load_robot(..., locked_joints=['{m.names[leader]}']) locks "
+                "its mimic joints with it)")
+
+    def _check_body_mass(self) -> None:
         if self.base == "fixed":
             return
         body = self._bare_model.inertias[1]
@@ -260,88 +193,7 @@ class Robot:
                     f"robot '{self.name}': a planar body needs a positive mass and z "
                     f"inertia, got {body.mass:.4g} kg and {body.inertia[2, 2]:.4g} kg m^2")
         else:
-            _check_inertia_matrix(f"robot '{self.name}' body", body.mass, body.inertia)
-
-    def _find_arms(self, endpoints: Mapping[str, str] | Sequence[str] | None) -> tuple[Arm, ...]:
-        m = self._bare_model
-        body = self.body_joint_id
-        if endpoints is None:
-            arms = [self._discover_arm(c) for c in range(1, m.njoints)
-                    if m.parents[c] == body and c != body]
-        else:
-            if isinstance(endpoints, str):
-                endpoints = [endpoints]
-            items = (list(endpoints.items()) if isinstance(endpoints, Mapping)
-                     else [(None, f) for f in endpoints])
-            arms = [self._arm_to_frame(arm_name, frame) for arm_name, frame in items]
-        if not arms:
-            raise EndpointError(f"robot '{self.name}' has no joints outside its body: no arms")
-        names = [a.name for a in arms]
-        for i, a in enumerate(arms):  # unnamed or clashing names get arm0, arm1, ...
-            if not a.name or names.count(a.name) > 1:
-                arms[i] = replace(a, name=f"arm{i}")
-        arms.sort(key=lambda a: a.v_indices[0])
-        return tuple(arms)
-
-    def _chain_arm(self, name: str | None, joint_ids: Sequence[int], frame_id: int) -> Arm:
-        m = self._bare_model
-        jn = tuple(m.names[j] for j in joint_ids)
-        q_idx: list[int] = []
-        v_idx: list[int] = []
-        for j in joint_ids:
-            q_idx += range(m.idx_qs[j], m.idx_qs[j] + m.nqs[j])
-            v_idx += range(m.idx_vs[j], m.idx_vs[j] + m.nvs[j])
-        return Arm(name if name is not None else _arm_name(jn), jn, tuple(joint_ids),
-                   tuple(q_idx), tuple(v_idx), m.frames[frame_id].name, frame_id)
-
-    def _discover_arm(self, first_joint: int) -> Arm:
-        m = self._bare_model
-        subtree = sorted(int(j) for j in m.subtrees[first_joint])
-        leaves = [j for j in subtree if not any(m.parents[k] == j for k in subtree)]
-        if len(leaves) != 1:
-            raise EndpointError(
-                f"the joint chain starting at '{m.names[first_joint]}' branches into "
-                f"{', '.join(m.names[j] for j in leaves)}; name the endpoint frames with "
-                "endpoints={'arm_name': 'frame_name', ...}, or lock the branch joints "
-                "(grippers) with locked_joints=[...]")
-        leaf = leaves[0]
-        links = [i for i, f in enumerate(m.frames)
-                 if f.parentJoint == leaf and f.type == pin.FrameType.BODY]
-        if not links:
-            raise EndpointError(f"no link frame is attached to joint '{m.names[leaf]}'")
-        chain = [j for j in m.supports[leaf] if j in subtree]
-        return self._chain_arm(None, chain, links[-1])
-
-    def _arm_to_frame(self, arm_name: str | None, frame: str) -> Arm:
-        m = self._bare_model
-        fid = self._frame_id_in(m, frame)
-        joint = m.frames[fid].parentJoint
-        body = self.body_joint_id
-        chain = [int(j) for j in m.supports[joint] if j != 0 and j != body]
-        if self.base != "fixed":
-            chain = [j for j in chain if body in m.supports[j]]
-        if not chain:
-            raise EndpointError(
-                f"endpoint frame '{frame}' is attached to the robot body, not to an arm")
-        return self._chain_arm(arm_name, chain, fid)
-
-    def _assemble(self, payloads: tuple[Payload, ...]) -> pin.Model:
-        """The bare model plus payload inertias and payload frames."""
-        model = self._bare_model.copy()
-        for p in payloads:
-            fid = self._frame_id_in(model, p.frame)
-            if model.existFrame(p.name):
-                raise InvalidMassError(
-                    f"payload name '{p.name}' clashes with an existing frame; choose "
-                    "another name")
-            _check_inertia_matrix(f"payload '{p.name}'", p.mass, p.inertia, strict=False)
-            frame = model.frames[fid]
-            local = pin.Inertia(p.mass, np.asarray(p.com, float), np.asarray(p.inertia, float))
-            joint = frame.parentJoint
-            model.inertias[joint] = model.inertias[joint] + frame.placement.act(local)
-            com_placement = frame.placement * pin.SE3(np.eye(3), np.asarray(p.com, float))
-            model.addFrame(pin.Frame(p.name, joint, com_placement, pin.FrameType.OP_FRAME))
-        return model
+            check_inertia(f"robot '{self.name}' body", body.mass, body.inertia)
 
     def _derive(self, bare: pin.Model, payloads: Sequence[Payload]) -> Robot:
         return Robot(bare, self.base, name=self.name, endpoints=self._endpoint_spec
@@ -397,29 +249,13 @@ class Robot:
                 factor on a fixed-base robot.
         """
         for label, k in (("body", body), ("arms", arms), ("payload", payload)):
-            if not (isinstance(k, (int, float)) and math.isfinite(k) and k > 0):
-                raise InvalidMassError(f"mass factor {label}={k!r} must be positive and finite")
+            check_factor(label, k)
         if self.base == "fixed" and body != 1.0:
             raise InvalidMassError("a fixed-base robot has no body mass to scale (body=1)")
-        bare = self._bare_model.copy()
-        for j in range(1, bare.njoints):
-            k = body if j == self.body_joint_id else arms
-            if k != 1.0:
-                bare.inertias[j] = _scaled_inertia(bare.inertias[j], k)
-        payloads = [p.scaled(payload) for p in self.payloads]
-        return self._derive(bare, payloads)
+        bare = scale_link_masses(self._bare_model, self.body_joint_id, body, arms)
+        return self._derive(bare, [p.scaled(payload) for p in self.payloads])
 
     # ------------------------------------------------------------------ structure
-    @property
-    def nq(self) -> int:
-        """Size of the configuration vector q."""
-        return self.model.nq
-
-    @property
-    def nv(self) -> int:
-        """Size of the velocity vector v (the number of generalized speeds n)."""
-        return self.model.nv
-
     @property
     def body_joint_id(self) -> int:
         """Pinocchio index of the body joint (0, the universe, for a fixed base)."""
@@ -471,6 +307,11 @@ class Robot:
         """Endpoint frame of each arm, ``{arm_name: frame_name}``."""
         return {a.name: a.endpoint for a in self.arms}
 
+    @property
+    def shared_joints(self) -> dict[str, dict[str, tuple[str, ...]]]:
+        """Joints that arms share (a torso carrying two arms): ``{arm: {other: joints}}``."""
+        return shared_joints(self.arms)
+
     def arm(self, name: str) -> Arm:
         """The arm called ``name``.
 
@@ -482,19 +323,13 @@ class Robot:
                 return a
         raise ArmNotFoundError(name, [a.name for a in self.arms], self.name)
 
-    @staticmethod
-    def _frame_id_in(model: pin.Model, name: str) -> int:
-        if not isinstance(name, str) or not model.existFrame(name):
-            raise FrameNotFoundError(str(name), [f.name for f in model.frames], model.name)
-        return int(model.getFrameId(name))
-
     def frame_id(self, name: str) -> int:
         """Pinocchio index of the frame called ``name``.
 
         Raises:
             FrameNotFoundError: No such frame (the message lists the frames).
         """
-        return self._frame_id_in(self.model, name)
+        return frame_index(self.model, name)
 
     def joint_id(self, name: str) -> int:
         """Pinocchio index of the joint called ``name``.
@@ -542,27 +377,6 @@ class Robot:
     def neutral(self) -> np.ndarray:
         """The neutral configuration (body at the origin, every joint at zero)."""
         return pin.neutral(self.model)
-
-    def check_q(self, q: object, what: str = "q") -> np.ndarray:
-        """Return ``q`` as a float array after checking its size, finiteness and norms.
-
-        Raises:
-            ConfigurationError: Wrong size, NaN or infinite entries, or a body
-                orientation that is not normalized (quaternion, or cos/sin pair).
-        """
-        arr = _as_vector(q, self.nq, what)
-        if self.base != "fixed":
-            rot = arr[3:7] if self.base == "free-flyer" else arr[2:4]
-            norm = float(np.linalg.norm(rot))
-            if abs(norm - 1.0) > 1e-6:
-                part = "quaternion q[3:7]" if self.base == "free-flyer" else "(cos, sin) q[2:4]"
-                raise ConfigurationError(
-                    what, f"the body orientation {part} must have unit norm, got {norm:.6g}")
-        return arr
-
-    def check_v(self, v: object, what: str = "v") -> np.ndarray:
-        """Return ``v`` as a float array after checking its size and finiteness."""
-        return _as_vector(v, self.nv, what)
 
     def q_from_angles(
         self,
@@ -629,7 +443,10 @@ class Robot:
         if arr.shape != (7,) or not np.all(np.isfinite(arr)):
             raise ConfigurationError("body", "a free-flyer body pose is a pin.SE3 or "
                                      "(x, y, z, qx, qy, qz, qw)")
-        arr[3:] /= np.linalg.norm(arr[3:])
+        norm = float(np.linalg.norm(arr[3:]))
+        if norm < 1e-9:
+            raise ConfigurationError("body", "the body quaternion (qx, qy, qz, qw) is zero")
+        arr[3:] /= norm
         return arr
 
     # ------------------------------------------------------------------ kinematics
@@ -671,7 +488,12 @@ class Robot:
 
     # ------------------------------------------------------------------ display
     def summary(self) -> str:
-        """A readable multi-line description (used by ``ffct info``)."""
+        """A readable multi-line description (used by ``ffct info``).
+
+        Each arm's columns are listed as slices of v; arms that share joints (a
+        torso under two arms) list their true, non-contiguous columns and the
+        shared joints.
+        """
         lines = [f"robot      {self.name}"]
         if self.source:
             lines.append(f"source     {self.source}")
@@ -688,11 +510,15 @@ class Robot:
             lines.append(f"body       mass {self.body_mass:.4f} kg, inertia diag ({diag}) kg m^2"
                          f" about its COM, COM at {np.round(self.body_com, 4).tolist()} m")
         lines.append(f"arms       {len(self.arms)}")
+        shared = self.shared_joints
         for a in self.arms:
             arm_mass = sum(self.model.inertias[j].mass for j in a.joint_ids)
             lines.append(f"  {a.name}: {a.dof} DoF, {arm_mass:.4f} kg, endpoint '{a.endpoint}', "
-                         f"v[{a.v_indices[0]}:{a.v_indices[-1] + 1}]")
+                         f"{index_ranges(a.v_indices)}")
             lines.append(f"    joints: {', '.join(a.joint_names)}")
+            for other, joints in shared.get(a.name, {}).items():
+                lines.append(f"    shared with {other} (mass counted in both): "
+                             f"{', '.join(joints)}")
         in_arms = {j for a in self.arms for j in a.joint_names}
         others = [n for n in self.joint_names if n not in in_arms]
         if others:
@@ -705,111 +531,3 @@ class Robot:
         arms = ", ".join(f"{a.name}:{a.dof}" for a in self.arms)
         return (f"Robot({self.name!r}, base={self.base!r}, nv={self.nv}, arms=[{arms}], "
                 f"mass={self.total_mass:.4g} kg)")
-
-
-def _as_vector(x: object, size: int, what: str) -> np.ndarray:
-    try:
-        arr = np.asarray(x, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ConfigurationError(what, f"not a numeric vector ({exc})") from None
-    if arr.ndim != 1 or arr.shape[0] != size:
-        raise ConfigurationError(what, f"expected shape ({size},), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        bad = np.flatnonzero(~np.isfinite(arr)).tolist()
-        raise ConfigurationError(what, f"entries {bad} are NaN or infinite")
-    return arr
-
-
-def _read_urdf(path: str | os.PathLike[str], base: str) -> pin.Model:
-    p = Path(path)
-    if not p.is_file():
-        raise RobotFileError(str(path), "file not found" if not p.exists() else "not a file")
-    try:
-        root = ET.parse(p).getroot()
-    except ET.ParseError as exc:
-        raise RobotFileError(str(path), f"not well-formed XML ({exc})") from None
-    if root.tag != "robot":
-        raise RobotFileError(str(path), f"root element is <{root.tag}>, expected <robot>")
-    if not root.findall("link"):
-        raise RobotFileError(str(path), "the URDF has no <link>")
-    try:
-        if base == "free-flyer":
-            return pin.buildModelFromUrdf(str(p), pin.JointModelFreeFlyer())
-        if base == "planar":
-            return pin.buildModelFromUrdf(str(p), pin.JointModelPlanar())
-        return pin.buildModelFromUrdf(str(p))
-    except (ValueError, RuntimeError) as exc:
-        raise RobotFileError(str(path), f"Pinocchio rejected it ({exc})") from None
-
-
-def lock_joints(model: pin.Model, locked: Iterable[str] | Mapping[str, float],
-                degrees: bool = False) -> pin.Model:
-    """A reduced copy of ``model`` with the named joints locked.
-
-    Args:
-        model: The full model.
-        locked: Joint names (locked at zero), or ``{name: angle}``.
-        degrees: The angles of a mapping are in degrees.
-
-    Raises:
-        JointNotFoundError: A name that is not a joint of the model.
-        ConfigurationError: An attempt to lock the floating root joint.
-    """
-    values = dict(locked) if isinstance(locked, Mapping) else dict.fromkeys(locked, 0.0)
-    if not values:
-        return model.copy()
-    q_ref = pin.neutral(model)
-    ids = []
-    scale = math.pi / 180.0 if degrees else 1.0
-    for name, angle in values.items():
-        if not model.existJointName(name):
-            raise JointNotFoundError(name, model.names[1:], model.name)
-        j = int(model.getJointId(name))
-        if model.joints[j].shortname() in _FLOATING_TYPES and model.parents[j] == 0:
-            raise ConfigurationError(name, "the root (body) joint cannot be locked")
-        idx, nqj = model.idx_qs[j], model.nqs[j]
-        if nqj == 1:
-            q_ref[idx] = float(angle) * scale
-        elif nqj == 2:
-            q_ref[idx:idx + 2] = math.cos(angle * scale), math.sin(angle * scale)
-        ids.append(j)
-    return pin.buildReducedModel(model, sorted(ids), q_ref)
-
-
-def load_robot(
-    urdf: str | os.PathLike[str],
-    base: str = "free-flyer",
-    *,
-    endpoints: Mapping[str, str] | Sequence[str] | None = None,
-    locked_joints: Iterable[str] | Mapping[str, float] = (),
-    gravity: bool = False,
-    name: str | None = None,
-) -> Robot:
-    """Load a robot from a URDF file.
-
-    Args:
-        urdf: Path to the URDF file.
-        base: "free-flyer" (a 6-DoF root joint is added), "planar" (x, y, theta) or
-            "fixed" (the root link is fixed to the world).
-        endpoints: Endpoint frames, ``{arm_name: frame}`` or a list of frames;
-            default: one arm per joint chain leaving the body, ending at its last link.
-        locked_joints: Joints to lock (grippers, heads): names, or ``{name: angle}``
-            in radians.
-        gravity: Keep gravity (default zero gravity: free flight).
-        name: Robot name; default the URDF's.
-
-    Returns:
-        The robot.
-
-    Raises:
-        BaseKindError: Unknown base kind.
-        RobotFileError: Missing, unreadable or malformed file.
-        PlanarModelError, EndpointError, FrameNotFoundError, JointNotFoundError,
-        InvalidMassError: See :class:`Robot`.
-    """
-    if base not in BASE_KINDS:
-        raise BaseKindError(base, BASE_KINDS)
-    model = _read_urdf(urdf, base)
-    model = lock_joints(model, locked_joints)
-    return Robot(model, base, name=name, endpoints=endpoints, source=str(urdf),
-                 gravity=gravity)

@@ -1,0 +1,241 @@
+"""Loading robots from URDF files: the model, locked joints, mimic joints.
+
+:func:`load_robot` = :func:`build_model` (read, check and repair the file; lock
+joints) + :class:`~ffct.robot.model.Robot` (validate the model, find the arms).
+
+Mimic joints. A URDF ``<mimic>`` joint follows another joint (its *leader*):
+``q = multiplier * q_leader + offset``. Pinocchio 4.1 can build mimic joints, but
+its forward dynamics (``pin.aba``, which ffct's plants integrate) does not support
+them, and treating a mimic joint as an independent actuated joint would silently
+give the robot a motor it does not have. So ffct honours a mimic joint by locking
+it with its leader: lock the leader (``locked_joints=["finger_joint1"]``) and every
+joint that mimics it is locked at ``multiplier * angle + offset``; a mimic joint
+whose leader is a fixed joint is locked at its offset. A mimic joint whose leader
+stays free, or that is locked alone, is refused with :class:`MimicJointError`.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Iterable, Mapping, Sequence
+
+import pinocchio as pin
+
+from ffct.errors import BaseKindError, ConfigurationError, JointNotFoundError, MimicJointError
+from ffct.robot.model import BASE_KINDS, FLOATING_JOINT_TYPES, Robot
+from ffct.robot.urdf import Mimic, read_urdf
+
+#: Accepted mismatch between an explicitly locked mimic joint and its leader's value.
+MIMIC_TOL = 1e-9
+
+
+def locked_values(locked: str | Iterable[str] | Mapping[str, float]) -> dict[str, float]:
+    """Joints to lock as ``{name: value}``: a name, names (locked at 0), or a mapping.
+
+    A single string is one joint name (not a sequence of one-letter names).
+
+    Raises:
+        ConfigurationError: A name that is not a string, or a value that is not a
+            finite number.
+    """
+    if isinstance(locked, str):
+        locked = [locked]
+    if isinstance(locked, Mapping):
+        items = list(locked.items())
+    else:
+        items = [(name, 0.0) for name in locked]
+    values: dict[str, float] = {}
+    for name, value in items:
+        if not isinstance(name, str):
+            raise ConfigurationError("locked_joints", f"joint names must be strings, got "
+                                     f"{name!r}")
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise ConfigurationError(name, f"locked value must be a number, got "
+                                     f"{value!r}") from None
+        if not math.isfinite(number):
+            raise ConfigurationError(name, f"locked value must be finite, got {value!r}")
+        values[name] = number
+    return values
+
+
+def lock_joints(model: pin.Model, locked: str | Iterable[str] | Mapping[str, float],
+                degrees: bool = False) -> pin.Model:
+    """A reduced copy of ``model`` with the named joints locked.
+
+    Args:
+        model: The full model.
+        locked: A joint name, joint names (locked at zero), or ``{name: value}``
+            (an angle [rad, or deg with ``degrees``] or a prismatic position [m]).
+        degrees: The angles of a mapping are in degrees (prismatic positions stay
+            in metres).
+
+    Raises:
+        JointNotFoundError: A name that is not a joint of the model.
+        ConfigurationError: An attempt to lock the floating root joint, a value that
+            is not finite, or a non-zero value for a joint without a single angle.
+    """
+    values = locked_values(locked)
+    if not values:
+        return model.copy()
+    q_ref = pin.neutral(model)
+    ids = []
+    scale = math.pi / 180.0 if degrees else 1.0
+    for name, value in values.items():
+        if not model.existJointName(name):
+            raise JointNotFoundError(name, model.names[1:], model.name)
+        j = int(model.getJointId(name))
+        shortname = model.joints[j].shortname()
+        if shortname in FLOATING_JOINT_TYPES and model.parents[j] == 0:
+            raise ConfigurationError(name, "the root (body) joint cannot be locked")
+        idx, nqj = model.idx_qs[j], model.nqs[j]
+        angle = value if "Prismatic" in shortname or shortname.startswith("JointModelP") \
+            else value * scale
+        if nqj == 1:
+            q_ref[idx] = angle
+        elif nqj == 2:
+            q_ref[idx:idx + 2] = math.cos(angle), math.sin(angle)
+        elif value != 0.0:
+            raise ConfigurationError(name, f"a {shortname} has no single angle; it can only "
+                                     "be locked at its neutral configuration (value 0)")
+        ids.append(j)
+    return pin.buildReducedModel(model, sorted(ids), q_ref)
+
+
+def _lock_mimics(mimics: Sequence[Mimic], values: dict[str, float]) -> dict[str, float]:
+    """``values`` plus every mimic joint, locked with its leader (see the module doc).
+
+    Raises:
+        MimicJointError: A mimic joint whose leader is not locked, or that is locked
+            at another value than its leader implies.
+    """
+    values = dict(values)
+    explicit = set(values)
+    pending = {m.joint: m for m in mimics}
+    progress = True
+    while pending and progress:
+        progress = False
+        for m in list(pending.values()):
+            if m.leader in values and m.leader not in pending:
+                leader = values[m.leader]
+            elif not m.leader_moves:
+                leader = 0.0
+            else:
+                continue
+            implied = m.multiplier * leader + m.offset
+            if m.joint in explicit and abs(values[m.joint] - implied) > MIMIC_TOL:
+                raise MimicJointError(
+                    m.joint, m.leader,
+                    f"it is locked at {values[m.joint]:g} but its leader's value {leader:g} "
+                    f"implies {m.multiplier:g} * {leader:g} + {m.offset:g} = {implied:g}; "
+                    f"lock only '{m.leader}' (its mimic joints follow it)")
+            values[m.joint] = implied
+            del pending[m.joint]
+            progress = True
+    if pending:
+        m = next(iter(pending.values()))
+        leaders = []
+        for p in pending.values():
+            top = p
+            while top.leader in pending:
+                top = pending[top.leader]
+            if top.leader not in leaders:
+                leaders.append(top.leader)
+        relation = f"{m.joint} = {m.multiplier:g} * {m.leader} + {m.offset:g}"
+        if m.joint in explicit:
+            reason = (f"{relation}, so it cannot be locked while '{m.leader}' moves; lock "
+                      f"'{m.leader}' instead (its mimic joints are locked with it)")
+        else:
+            reason = (f"{relation}; ffct's plants use Pinocchio's forward dynamics (pin.aba), "
+                      "which does not support mimic joints, and ffct will not turn a mimic "
+                      "joint into an independent actuated joint; lock its leader, e.g. "
+                      f"locked_joints={leaders!r} (the {len(pending)} mimic joint(s) "
+                      "following them are then locked with them)")
+        raise MimicJointError(m.joint, m.leader, reason)
+    return values
+
+
+def build_model(
+    urdf: str | os.PathLike[str],
+    base: str = "free-flyer",
+    locked_joints: str | Iterable[str] | Mapping[str, float] = (),
+) -> pin.Model:
+    """The Pinocchio model of a URDF file, checked, repaired, with joints locked.
+
+    Args:
+        urdf: Path to the URDF file (read, never modified; see
+            :mod:`ffct.robot.urdf` for the checks and the repairs, each repair
+            reported by a :class:`~ffct.errors.UrdfRepairWarning`).
+        base: "free-flyer", "planar" or "fixed".
+        locked_joints: A joint name, joint names (locked at 0), or ``{name: value}``
+            in radians (metres for prismatic joints). Mimic joints are locked with
+            their leaders (module docstring).
+
+    Raises:
+        BaseKindError: Unknown base kind.
+        RobotFileError, UrdfError, LinkInertialError: A file that cannot be read.
+        JointNotFoundError, ConfigurationError: Bad ``locked_joints``.
+        MimicJointError: A mimic joint whose leader is not locked.
+    """
+    if base not in BASE_KINDS:
+        raise BaseKindError(base, BASE_KINDS)
+    values = locked_values(locked_joints)
+    read = read_urdf(urdf, base)
+    for name in values:  # unknown names first: the mimic message would mislead
+        if not read.model.existJointName(name):
+            raise JointNotFoundError(name, read.model.names[1:], read.model.name)
+    values = _lock_mimics(read.description.mimics, values)
+    return lock_joints(read.model, values)
+
+
+def load_robot(
+    urdf: str | os.PathLike[str],
+    base: str = "free-flyer",
+    *,
+    endpoints: Mapping[str, str] | Sequence[str] | None = None,
+    locked_joints: str | Iterable[str] | Mapping[str, float] = (),
+    gravity: bool = False,
+    name: str | None = None,
+) -> Robot:
+    """Load a robot from a URDF file.
+
+    The file is checked and repaired first (:mod:`ffct.robot.urdf`: errors name the
+    element of the link or joint that is wrong; each repair gives one
+    :class:`~ffct.errors.UrdfRepairWarning`), then the model is validated
+    (:class:`~ffct.robot.model.Robot`). Massless links: a link with zero mass is
+    kept when the joint that moves it still moves mass (it carries further links
+    with mass, so the massless link only transmits motion: exact for inverse and
+    forward dynamics); a moving joint that moves no mass at all (a massless leaf
+    link, such as a gripper finger given no inertial) makes the mass matrix
+    singular and is refused with :class:`~ffct.errors.MasslessJointError`, whose
+    message lists the joints to lock.
+
+    Args:
+        urdf: Path to the URDF file.
+        base: "free-flyer" (a 6-DoF root joint is added), "planar" (x, y, theta) or
+            "fixed" (the root link is fixed to the world).
+        endpoints: Endpoint frames, ``{arm_name: frame}`` or a list of frames;
+            default: one arm per joint chain leaving the body, ending at its last link.
+        locked_joints: Joints to lock (grippers, heads): a name, names, or
+            ``{name: value}`` in radians (metres for prismatic joints); mimic
+            joints are locked with their leaders.
+        gravity: Keep gravity (default zero gravity: free flight).
+        name: Robot name; default the URDF's.
+
+    Returns:
+        The robot.
+
+    Raises:
+        BaseKindError: Unknown base kind.
+        RobotFileError, UrdfError, LinkInertialError: Missing, unreadable or
+            malformed file (the message names the element).
+        MimicJointError: A mimic joint whose leader is not locked.
+        MasslessJointError: Moving joints that move no mass.
+        PlanarModelError, EndpointError, FrameNotFoundError, JointNotFoundError,
+        ConfigurationError, InvalidMassError: See :class:`Robot`.
+    """
+    model = build_model(urdf, base, locked_joints)
+    return Robot(model, base, name=name, endpoints=endpoints, source=str(urdf),
+                 gravity=gravity)
