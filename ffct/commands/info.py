@@ -1,11 +1,31 @@
-"""``ffct info``: a readable summary of robots."""
+"""``ffct info``: a readable summary of robots.
+
+Repairs made while reading a URDF (:class:`~ffct.errors.UrdfRepairWarning`) are
+printed to stderr, one ``ffct info: warning: ...`` line each.
+"""
 
 from __future__ import annotations
 
 import argparse
+import sys
+import warnings
 
 from ffct import catalog
 from ffct.cli import add_robot_arguments, command, robot_from_args
+from ffct.errors import FfctWarning
+from ffct.robot import Robot
+
+
+def _load(name: str, args: argparse.Namespace) -> Robot:
+    with warnings.catch_warnings(record=True) as record:
+        warnings.simplefilter("always")
+        robot = robot_from_args(name, args)
+    for w in record:
+        if issubclass(w.category, FfctWarning):
+            print(f"ffct info: warning: {w.message}", file=sys.stderr)
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    return robot
 
 
 def _configure_info(p: argparse.ArgumentParser) -> None:
@@ -19,7 +39,7 @@ def _info(args: argparse.Namespace) -> int:
     if args.all or not targets:
         targets = list(catalog.names()) + [t for t in targets if t not in catalog.CATALOG]
     for i, name in enumerate(targets):
-        robot = robot_from_args(name, args)
+        robot = _load(name, args)
         if i:
             print()
         print(robot.summary())

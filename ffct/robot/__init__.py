@@ -15,10 +15,11 @@ Modules, from the file to the robot:
 from ffct.robot.arms import Arm
 from ffct.robot.inertia import check_inertia, massless_joints
 from ffct.robot.loading import build_model, load_robot, lock_joints
-from ffct.robot.model import BASE_KINDS, BODY_NQ, BODY_NV, Robot
+from ffct.robot.model import Robot
 from ffct.robot.payloads import Payload
 from ffct.robot.state import UNIT_NORM_TOL, StateSpace
 from ffct.robot.urdf import Mimic, UrdfDescription, UrdfModel, describe_urdf, read_urdf
+from ffct.robot.validation import BASE_KINDS, BODY_NQ, BODY_NV
 
 __all__ = [
     "BASE_KINDS",

@@ -23,8 +23,9 @@ from collections.abc import Iterable, Mapping, Sequence
 import pinocchio as pin
 
 from ffct.errors import BaseKindError, ConfigurationError, JointNotFoundError, MimicJointError
-from ffct.robot.model import BASE_KINDS, FLOATING_JOINT_TYPES, Robot
+from ffct.robot.model import Robot
 from ffct.robot.urdf import Mimic, read_urdf
+from ffct.robot.validation import BASE_KINDS, FLOATING_JOINT_TYPES
 
 #: Accepted mismatch between an explicitly locked mimic joint and its leader's value.
 MIMIC_TOL = 1e-9

@@ -21,17 +21,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pinocchio as pin
 
-from ffct.errors import (
-    ArmNotFoundError,
-    BaseKindError,
-    ConfigurationError,
-    InvalidMassError,
-    JointNotFoundError,
-    MimicJointError,
-    PlanarModelError,
-)
+from ffct.errors import ArmNotFoundError, ConfigurationError, InvalidMassError, JointNotFoundError
 from ffct.robot.arms import Arm, find_arms, index_ranges, shared_joints
-from ffct.robot.inertia import check_inertia, check_joint_bodies, check_moving_mass
 from ffct.robot.payloads import (
     Payload,
     attach_payloads,
@@ -40,18 +31,7 @@ from ffct.robot.payloads import (
     scale_link_masses,
 )
 from ffct.robot.state import StateSpace
-
-BASE_KINDS: tuple[str, ...] = ("free-flyer", "planar", "fixed")
-
-#: Number of body velocity coordinates (the unactuated block of v) per base kind.
-BODY_NV = {"free-flyer": 6, "planar": 3, "fixed": 0}
-#: Number of body configuration coordinates per base kind.
-BODY_NQ = {"free-flyer": 7, "planar": 4, "fixed": 0}
-_ROOT_JOINT_TYPE = {"free-flyer": "JointModelFreeFlyer", "planar": "JointModelPlanar"}
-#: Pinocchio joint types that float (a root joint of one of these cannot be locked).
-FLOATING_JOINT_TYPES = frozenset({"JointModelFreeFlyer", "JointModelPlanar",
-                                  "JointModelSpherical", "JointModelSphericalZYX",
-                                  "JointModelTranslation"})
+from ffct.robot.validation import BODY_NQ, BODY_NV, validate_model
 
 
 class Robot(StateSpace):
@@ -61,13 +41,9 @@ class Robot(StateSpace):
     :meth:`Robot.from_model`; do not mutate ``robot.model`` (derive new robots with
     :meth:`with_payload` and :meth:`with_scaled_masses` instead).
 
-    The model is validated when the robot is built: the root joint matches the
-    base kind, every joint's body has a mass >= 0 and a positive semi-definite
-    inertia, a floating body has a positive mass and (free-flyer) a positive-
-    definite inertia, there are no mimic joints (Pinocchio's forward dynamics does
-    not support them), and every moving joint moves mass (massless links are fine
-    where they carry further links with mass; see
-    :func:`ffct.robot.inertia.massless_joints`).
+    The model is validated when the robot is built
+    (:func:`ffct.robot.validation.validate_model`: root joint, planar joints, mimic
+    joints, mass properties, joints that move no mass).
 
     Attributes:
         model: The Pinocchio model (payloads included). Gravity is zero unless the
@@ -113,8 +89,6 @@ class Robot(StateSpace):
             MasslessJointError: Moving joints that move no mass.
             MimicJointError: The model has mimic joints.
         """
-        if base not in BASE_KINDS:
-            raise BaseKindError(base, BASE_KINDS)
         bare = model.copy()
         if not gravity:
             bare.gravity = pin.Motion.Zero()
@@ -123,19 +97,11 @@ class Robot(StateSpace):
         self.name: str = name or model.name or "robot"
         self.source = source
         self.gravity = gravity
-        self._check_root()
-        if base == "planar":
-            self._check_planar()
-        self._check_mimic()
-        check_joint_bodies(bare, self.name)
-        self._check_body_mass()
-        check_moving_mass(bare, self.name, first=self.body_joint_id + 1)
-        self.payloads: tuple[Payload, ...] = ()
-        self.model: pin.Model = bare
+        validate_model(bare, base, self.name)
         self._endpoint_spec = endpoints
         self.arms: tuple[Arm, ...] = find_arms(bare, base, endpoints, self.name)
-        self.model = attach_payloads(bare, tuple(payloads))
-        self.payloads = tuple(payloads)
+        self.model: pin.Model = attach_payloads(bare, tuple(payloads))
+        self.payloads: tuple[Payload, ...] = tuple(payloads)
         self._data = self.model.createData()
 
     # ------------------------------------------------------------------ building
@@ -143,57 +109,6 @@ class Robot(StateSpace):
     def from_model(cls, model: pin.Model, base: str, **kwargs: object) -> Robot:
         """Build a robot from an existing Pinocchio model (see :meth:`__init__`)."""
         return cls(model, base, **kwargs)  # type: ignore[arg-type]
-
-    def _check_root(self) -> None:
-        m = self._bare_model
-        root_type = m.joints[1].shortname() if m.njoints > 1 else ""
-        if self.base == "fixed":
-            if root_type in FLOATING_JOINT_TYPES and m.parents[1] == 0:
-                raise BaseKindError(
-                    self.base, BASE_KINDS,
-                    f"base='fixed' but the model's root joint '{m.names[1]}' is a "
-                    f"{root_type}")
-            return
-        expected = _ROOT_JOINT_TYPE[self.base]
-        if root_type != expected:
-            raise BaseKindError(
-                self.base, BASE_KINDS,
-                f"base={self.base!r} needs a {expected} root joint, but the model's first "
-                f"joint is {root_type or 'missing'}")
-
-    def _check_planar(self) -> None:
-        m = self._bare_model
-        data = m.createData()
-        pin.computeJointJacobians(m, data, pin.neutral(m))
-        out_of_plane = []
-        for j in range(2, m.njoints):
-            cols = slice(m.idx_vs[j], m.idx_vs[j] + m.nvs[j])
-            if np.abs(data.J[2:5, cols]).max(initial=0.0) > 1e-9:
-                out_of_plane.append(m.names[j])
-        if out_of_plane:
-            raise PlanarModelError(out_of_plane)
-
-    def _check_mimic(self) -> None:
-        m = self._bare_model
-        for mimic, leader in zip(m.mimicking_joints, m.mimicked_joints, strict=True):
-            raise MimicJointError(
-                m.names[mimic], m.names[leader],
-                "ffct's plants use Pinocchio's forward dynamics (pin.aba), which does not "
-                "support mimic joints; build the model without them and lock the joint "
-                f"they follow (load_robot(..., locked_joints=['{m.names[leader]}']) locks "
-                "its mimic joints with it)")
-
-    def _check_body_mass(self) -> None:
-        if self.base == "fixed":
-            return
-        body = self._bare_model.inertias[1]
-        if self.base == "planar":
-            if not (body.mass > 0 and body.inertia[2, 2] > 0):
-                raise InvalidMassError(
-                    f"robot '{self.name}': a planar body needs a positive mass and z "
-                    f"inertia, got {body.mass:.4g} kg and {body.inertia[2, 2]:.4g} kg m^2")
-        else:
-            check_inertia(f"robot '{self.name}' body", body.mass, body.inertia)
 
     def _derive(self, bare: pin.Model, payloads: Sequence[Payload]) -> Robot:
         return Robot(bare, self.base, name=self.name, endpoints=self._endpoint_spec
