@@ -203,7 +203,10 @@ def test_spart_bundled_robot_loads_as_a_free_flyer():
      r"<inertia ixx='inf'> is not finite"),
     (inertial(inertia='ixx="1e-2" ixy="0" ixz="0" iyy="-0.02" iyz="0" izz="0.02"'),
      r"inertia must be positive semi-definite; its principal moments are -0.02, 0.01, 0.02"),
-    (inertial(com="0.1 0"), r"<inertial><origin xyz='0.1 0'> is not 3 finite numbers"),
+    (inertial(com="0.1 0"), r"<inertial> <origin>: xyz='0.1 0' is not 3 finite numbers "
+                            r"\(urdfdom would drop the link's mass\)"),
+    (inertial(com="1_0 0 0"), r"<inertial> <origin>: xyz='1_0 0 0' is not 3 finite numbers"),
+    (inertial("1_0"), r"<mass value='1_0'> is not a number"),
 ])
 def test_bad_mass_properties_name_the_link_and_joint(write, l1, message):
     path = write(two_link(l1=l1))
@@ -262,10 +265,31 @@ def test_urdfdom_would_load_a_bad_mass_as_zero(write):
                joint("j3", "l3", "l2"), link("l3")), ffct.RobotFileError,
      r"links l2, l3 are not connected to the root link 'body' \(their joints form a loop\)"),
     ("<robot name='x'></robot>", ffct.RobotFileError, "the URDF has no <link>"),
+    (robot_xml(joint("root_joint", "body", "l1"), link("l1")), ffct.UrdfError,
+     r"joint 'root_joint': the name is Pinocchio's for its root joint \(the body joint ffct "
+     r"adds for a floating base\); rename the joint"),
+    (robot_xml(joint("universe", "body", "l1"), link("l1")), ffct.UrdfError,
+     r"joint 'universe': the name is Pinocchio's for its universe; rename the joint"),
+    (robot_xml(joint("j1", "body", "l1", kind="planar", axis="1 0 0"), link("l1")),
+     ffct.UrdfError, r"joint 'j1' <axis>: xyz='1.0 0.0 0.0': Pinocchio's planar joint moves in "
+                     r"the x-y plane of its frame, so its normal must be 0 0 1"),
 ])
 def test_structural_errors_name_the_element(write, text, error, message):
     with pytest.raises(error, match=message):
         ffct.load_robot(write(text))
+
+
+def test_numbers_are_rewritten_for_urdfdom(write):
+    """Tab-separated vectors (valid XML, rejected by urdfdom) load, with the same model."""
+    tabbed = two_link().replace('<axis xyz="0 1 0"/>', '<axis xyz="0&#9;1&#9;0"/>')
+    with pytest.raises(ValueError):
+        pin.buildModelFromUrdf(str(write(tabbed, "tabbed.urdf")))
+    a = ffct.load_robot(write(tabbed, "tabbed.urdf")).model
+    b = ffct.load_robot(write(two_link(), "plain.urdf")).model
+    assert a.joints[a.getJointId("j2")].shortname() == "JointModelRY"
+    for j in range(1, a.njoints):
+        assert a.jointPlacements[j].isApprox(b.jointPlacements[j], 1e-15)
+        assert a.inertias[j].isApprox(b.inertias[j], 1e-15)
 
 
 def test_elements_that_are_not_dynamics_are_not_read(write):

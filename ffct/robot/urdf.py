@@ -38,14 +38,12 @@ records and left out of the model (see :func:`ffct.robot.loading.build_model`).
 
 from __future__ import annotations
 
-import contextlib
 import math
 import os
+import re
 import sys
-import tempfile
 import warnings
 import xml.etree.ElementTree as ET
-from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -61,6 +59,12 @@ _WITH_AXIS = ("revolute", "continuous", "prismatic", "planar")
 #: What an unlimited joint's limits are set to (Pinocchio's own convention).
 UNLIMITED = sys.float_info.max
 _INERTIA_ATTRS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+#: A decimal number as XML Schema writes a double (no Python-only spellings like 1_0).
+_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+
+
+def _text(values: tuple[float, ...]) -> str:
+    return " ".join(repr(float(x)) for x in values)
 
 
 @dataclass(frozen=True)
@@ -139,11 +143,9 @@ class _Reader:
             if default is None:
                 raise self.error(what, f"has no {attr} attribute")
             return default
-        try:
-            values = tuple(float(x) for x in raw.split())
-        except ValueError:
-            values = ()
-        if len(values) != n or not all(math.isfinite(x) for x in values):
+        parts = raw.split()
+        values = tuple(float(x) for x in parts if _NUMBER.fullmatch(x))
+        if len(values) != len(parts) or n != len(values) or not np.all(np.isfinite(values)):
             count = "a finite number" if n == 1 else f"{n} finite numbers"
             raise self.error(what, f"{attr}={raw!r} is not {count}")
         return values
@@ -154,11 +156,15 @@ class _Reader:
             return None
         return self.floats(el, attr, what, 1)[0]
 
-    def origin(self, el: ET.Element, what: str) -> None:
+    def origin(self, el: ET.Element, what: str) -> ET.Element:
+        """The element's ``<origin>`` with its numbers checked and rewritten."""
         origin = el.find("origin")
-        if origin is not None:
-            self.floats(origin, "xyz", f"{what} <origin>", 3, (0.0, 0.0, 0.0))
-            self.floats(origin, "rpy", f"{what} <origin>", 3, (0.0, 0.0, 0.0))
+        if origin is None:
+            origin = ET.Element("origin")
+        zero = (0.0, 0.0, 0.0)
+        xyz = self.floats(origin, "xyz", f"{what} <origin>", 3, zero)
+        rpy = self.floats(origin, "rpy", f"{what} <origin>", 3, zero)
+        return ET.Element("origin", {"xyz": _text(xyz), "rpy": _text(rpy)})
 
     # ------------------------------------------------------------------ structure
     def read_links(self) -> None:
@@ -178,6 +184,12 @@ class _Reader:
             if not name:
                 raise self.error(f"<joint> number {i + 1}", "has no name attribute")
             what = f"joint '{name}'"
+            reserved = ("universe", "root_joint") if self.floating else ("universe",)
+            if name in reserved:
+                raise self.error(what, "the name is Pinocchio's for its "
+                                 + ("universe" if name == "universe" else
+                                    "root joint (the body joint ffct adds for a floating base)")
+                                 + "; rename the joint")
             if name in self.joints:
                 raise self.error(what, "is defined twice; joint names must be unique")
             kind = joint.get("type")
@@ -252,22 +264,18 @@ class _Reader:
         raw = mass_el.get("value")
         if raw is None:
             raise bad("<mass> has no value attribute (urdfdom would read 0 kg)")
-        try:
-            mass = float(raw)
-        except ValueError:
-            raise bad(f"<mass value={raw!r}> is not a number (urdfdom would read 0 kg)") from None
+        if not _NUMBER.fullmatch(raw.strip()) and raw.strip().lower().lstrip("+-") not in (
+                "nan", "inf", "infinity"):
+            raise bad(f"<mass value={raw!r}> is not a number (urdfdom would read 0 kg)")
+        mass = float(raw)
         if not math.isfinite(mass):
             raise bad(f"<mass value={raw!r}> is not finite (urdfdom would read 0 kg)")
         if mass < 0.0:
             raise bad(f"negative mass {mass:g} kg")
-        origin = inertial.find("origin")
-        if origin is not None:
-            for attr in ("xyz", "rpy"):
-                try:
-                    self.floats(origin, attr, "", 3, (0.0, 0.0, 0.0))
-                except UrdfError:
-                    raise bad(f"<inertial><origin {attr}={origin.get(attr)!r}> is not 3 finite "
-                              "numbers (urdfdom would drop the link's mass)") from None
+        try:
+            origin = self.origin(inertial, "<inertial>")
+        except UrdfError as exc:
+            raise bad(f"{exc.reason} (urdfdom would drop the link's mass)") from None
         if inertia_el is None:
             if mass == 0.0:
                 self.repairs.append(f"link '{name}' <inertial> has a zero mass and no "
@@ -281,10 +289,11 @@ class _Reader:
             if raw is None:
                 raise bad(f"<inertia> has no {attr} attribute (urdfdom would drop the link's "
                           "mass)")
-            try:
-                values[attr] = float(raw)
-            except ValueError:
-                raise bad(f"<inertia {attr}={raw!r}> is not a number") from None
+            if not _NUMBER.fullmatch(raw.strip()):
+                kind = "finite" if raw.strip().lower().lstrip("+-") in ("nan", "inf",
+                                                                        "infinity") else "a number"
+                raise bad(f"<inertia {attr}={raw!r}> is not {kind}")
+            values[attr] = float(raw)
             if not math.isfinite(values[attr]):
                 raise bad(f"<inertia {attr}={raw!r}> is not finite")
         v = values
@@ -293,7 +302,11 @@ class _Reader:
         problem = inertia_problem(matrix)
         if problem:
             raise bad(problem)
-        return inertial
+        out = ET.Element("inertial")
+        out.append(origin)
+        ET.SubElement(out, "mass", {"value": repr(mass)})
+        ET.SubElement(out, "inertia", {a: repr(values[a]) for a in _INERTIA_ATTRS})
+        return out
 
     # ------------------------------------------------------------------ joints
     def clean_joint(self, name: str, joint: ET.Element) -> tuple[ET.Element, Mimic | None]:
@@ -302,15 +315,19 @@ class _Reader:
         out = ET.Element("joint", {"name": name, "type": kind})
         for tag in ("parent", "child"):
             ET.SubElement(out, tag, {"link": joint.find(tag).get("link")})
-        self.origin(joint, what)
-        if joint.find("origin") is not None:
-            out.append(joint.find("origin"))
+        out.append(self.origin(joint, what))
         axis = joint.find("axis")
-        if kind in _WITH_AXIS and axis is not None:
-            xyz = self.floats(axis, "xyz", f"{what} <axis>", 3, (1.0, 0.0, 0.0))
-            if math.hypot(*xyz) < 1e-12:
+        if kind in _WITH_AXIS:
+            xyz = (1.0, 0.0, 0.0) if axis is None else self.floats(
+                axis, "xyz", f"{what} <axis>", 3, (1.0, 0.0, 0.0))
+            norm = math.sqrt(sum(x * x for x in xyz))
+            if norm < 1e-12:
                 raise self.error(f"{what} <axis>", "the axis is the zero vector")
-            out.append(axis)
+            if kind == "planar" and (abs(xyz[2]) / norm < 1.0 - 1e-12):
+                raise self.error(f"{what} <axis>", f"xyz={_text(xyz)!r}: Pinocchio's planar "
+                                 "joint moves in the x-y plane of its frame, so its normal must "
+                                 "be 0 0 1; rotate the joint's <origin> instead")
+            ET.SubElement(out, "axis", {"xyz": _text(xyz)})
         if kind in ("revolute", "prismatic") or (kind == "continuous"
                                                   and joint.find("limit") is not None):
             out.append(self.clean_limit(name, kind, joint.find("limit")))
@@ -322,7 +339,8 @@ class _Reader:
                 self.repairs.append(f"joint '{name}' <dynamics> has neither damping nor "
                                     "friction: ignored")
             else:
-                out.append(dynamics)
+                ET.SubElement(out, "dynamics", {"damping": repr(damping or 0.0),
+                                                "friction": repr(friction or 0.0)})
         return out, self.mimic(name, joint)
 
     def clean_limit(self, name: str, kind: str, limit: ET.Element | None) -> ET.Element:
@@ -426,19 +444,6 @@ def describe_urdf(path: str | os.PathLike[str], base: str = "free-flyer") -> Urd
     return description
 
 
-@contextlib.contextmanager
-def _stderr_to(sink: tempfile._TemporaryFileWrapper) -> Iterator[None]:  # type: ignore[type-arg]
-    """Send the C++ parser's stderr (file descriptor 2) to ``sink`` for a while."""
-    sys.stderr.flush()
-    saved = os.dup(2)
-    os.dup2(sink.fileno(), 2)
-    try:
-        yield
-    finally:
-        os.dup2(saved, 2)
-        os.close(saved)
-
-
 def read_urdf(path: str | os.PathLike[str], base: str = "free-flyer") -> UrdfModel:
     """Read a URDF file into a Pinocchio model, after checking and repairing it.
 
@@ -451,22 +456,16 @@ def read_urdf(path: str | os.PathLike[str], base: str = "free-flyer") -> UrdfMod
         The model and the checked description (repairs, mimic joints).
 
     Raises:
-        RobotFileError, UrdfError, LinkInertialError: See :func:`describe_urdf`;
-            a defect that only urdfdom finds is reported with urdfdom's message.
+        RobotFileError, UrdfError, LinkInertialError: See :func:`describe_urdf`.
     """
     description = describe_urdf(path, base)
-    roots = {"free-flyer": pin.JointModelFreeFlyer, "planar": pin.JointModelPlanar}
-    with tempfile.TemporaryFile(mode="w+") as sink:
-        try:
-            with _stderr_to(sink):
-                if base in roots:
-                    model = pin.buildModelFromXML(description.xml, roots[base]())
-                else:
-                    model = pin.buildModelFromXML(description.xml)
-        except (ValueError, RuntimeError) as exc:
-            sink.seek(0)
-            said = [s.strip() for s in sink.read().splitlines() if s.strip().startswith("Error")]
-            raise RobotFileError(str(path), "urdfdom could not parse it: "
-                                 + ("; ".join(said) or str(exc))) from None
+    # every element and number in the description was checked and rewritten, so
+    # urdfdom accepts it: a failure here would be a defect of ffct's checks
+    if base == "free-flyer":
+        model = pin.buildModelFromXML(description.xml, pin.JointModelFreeFlyer())
+    elif base == "planar":
+        model = pin.buildModelFromXML(description.xml, pin.JointModelPlanar())
+    else:
+        model = pin.buildModelFromXML(description.xml)
     model.name = description.name
     return UrdfModel(model, description)
