@@ -96,7 +96,6 @@ class UrdfDescription:
         xml: The repaired description (dynamics elements only), for Pinocchio.
         repairs: One line per repair made (each also issued as a warning).
         mimics: The mimic joints (left out of :attr:`xml`).
-        moving_joints: Names of the moving joints, in file order.
     """
 
     path: str
@@ -104,7 +103,6 @@ class UrdfDescription:
     xml: str
     repairs: tuple[str, ...]
     mimics: tuple[Mimic, ...]
-    moving_joints: tuple[str, ...]
 
 
 @dataclass(frozen=True)
@@ -403,9 +401,8 @@ class _Reader:
             out.append(el)
             if mimic is not None:
                 mimics.append(mimic)
-        moving = tuple(n for n, j in self.joints.items() if j.get("type") != "fixed")
         return UrdfDescription(self.path, name, ET.tostring(out, encoding="unicode"),
-                               tuple(self.repairs), tuple(mimics), moving)
+                               tuple(self.repairs), tuple(mimics))
 
 
 def _caller_stacklevel() -> int:
