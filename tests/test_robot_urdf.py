@@ -215,6 +215,15 @@ def test_bad_mass_properties_name_the_link_and_joint(write, l1, message):
     assert (err.value.link, err.value.joint) == ("l1", "j1")
 
 
+def test_rounding_in_inertias_is_accepted(write):
+    """CAD exports leave moments like -2e-35 kg m^2 (icub's head) or -1e-12 of the largest."""
+    tiny = inertial(inertia='ixx="0" ixy="2.4e-35" ixz="0" iyy="0" iyz="0" izz="0"')
+    rounded = inertial(inertia='ixx="0.01" ixy="0.01" ixz="0" iyy="0.01" iyz="0" '
+                               'izz="0.01"')  # moments 0, 0.01, 0.02 up to rounding
+    robot = ffct.load_robot(write(two_link(l1=tiny, l2=rounded)))
+    assert robot.link_masses()["j1"] == 1.0
+
+
 def test_bad_body_mass_and_fixed_base_link(write):
     text = two_link().replace('<mass value="10.0"/>', '<mass value="ten"/>')
     with pytest.raises(ffct.LinkInertialError, match=r"link 'body' \(moved by joint "

@@ -5,7 +5,8 @@ Rules (the same for URDF links, Pinocchio joint bodies, payloads and objects):
 - A mass is finite and >= 0; a body that must be able to move on its own (a
   floating robot's body) has a positive mass and a positive-definite inertia.
 - A rotational inertia is a finite symmetric 3x3 matrix whose principal moments
-  are >= 0 up to rounding (:data:`EIGEN_RTOL` of the largest): a point mass or a
+  are >= 0 up to rounding (:data:`EIGEN_RTOL` of the largest, or
+  :data:`EIGEN_ATOL`): a point mass or a
   thin rod (a zero moment) is allowed; a negative moment is not. The triangle
   inequality of the principal moments is not enforced (CAD exports often break it
   slightly, and it does not make the dynamics ill-posed).
@@ -23,6 +24,8 @@ from ffct.errors import InvalidMassError, MasslessJointError
 
 #: Relative tolerance on a negative principal moment (rounding in URDF exports).
 EIGEN_RTOL = 1e-9
+#: Absolute tolerance on a negative principal moment [kg m^2] (values like 1e-35).
+EIGEN_ATOL = 1e-15
 #: A joint's mass-matrix diagonal below this fraction of the largest one moves no mass.
 MASSLESS_RTOL = 1e-12
 
@@ -46,7 +49,7 @@ def inertia_problem(inertia: np.ndarray, strict: bool = False) -> str | None:
     if not np.allclose(inertia, inertia.T, atol=1e-12 * max(1.0, np.abs(inertia).max())):
         return "inertia matrix is not symmetric"
     eig = principal_moments(inertia)
-    tol = EIGEN_RTOL * max(float(np.abs(eig).max()), 1e-300)
+    tol = max(EIGEN_RTOL * float(np.abs(eig).max()), EIGEN_ATOL)
     if (strict and eig.min() <= 0.0) or eig.min() < -tol:
         kind = "positive definite" if strict else "positive semi-definite"
         return (f"inertia must be {kind}; its principal moments are "
@@ -92,7 +95,7 @@ def check_joint_bodies(model: pin.Model, robot: str) -> None:
     inertias = np.array([b.inertia for b in bodies])
     finite = np.isfinite(masses) & np.isfinite(inertias).all(axis=(1, 2))
     eig = np.linalg.eigvalsh(np.where(finite[:, None, None], inertias, 0.0))
-    tol = EIGEN_RTOL * np.maximum(np.abs(eig).max(axis=1), 1e-300)
+    tol = np.maximum(EIGEN_RTOL * np.abs(eig).max(axis=1), EIGEN_ATOL)
     for k in np.flatnonzero(~finite | ~(masses >= 0.0) | (eig[:, 0] < -tol)):
         joint = model.names[int(k) + 1]
         if not (finite[k] and masses[k] >= 0.0):
