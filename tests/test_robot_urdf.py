@@ -201,6 +201,8 @@ def test_spart_bundled_robot_loads_as_a_free_flyer():
      "<inertia> has no ixy attribute"),
     (inertial(inertia='ixx="inf" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"'),
      r"<inertia ixx='inf'> is not finite"),
+    (inertial(inertia='ixx="abc" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"'),
+     r"<inertia ixx='abc'> is not a number"),
     (inertial(inertia='ixx="1e-2" ixy="0" ixz="0" iyy="-0.02" iyz="0" izz="0.02"'),
      r"inertia must be positive semi-definite; its principal moments are -0.02, 0.01, 0.02"),
     (inertial(com="0.1 0"), r"<inertial> <origin>: xyz='0.1 0' is not 3 finite numbers "

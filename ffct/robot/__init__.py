@@ -18,7 +18,7 @@ from ffct.robot.loading import build_model, load_robot, lock_joints
 from ffct.robot.model import Robot
 from ffct.robot.payloads import Payload
 from ffct.robot.state import UNIT_NORM_TOL, StateSpace
-from ffct.robot.urdf import Mimic, UrdfDescription, UrdfModel, describe_urdf, read_urdf
+from ffct.robot.urdf import Mimic, UrdfDescription, describe_urdf
 from ffct.robot.validation import BASE_KINDS, BODY_NQ, BODY_NV
 
 __all__ = [
@@ -32,12 +32,10 @@ __all__ = [
     "Robot",
     "StateSpace",
     "UrdfDescription",
-    "UrdfModel",
     "build_model",
     "check_inertia",
     "describe_urdf",
     "load_robot",
     "lock_joints",
     "massless_joints",
-    "read_urdf",
 ]

@@ -67,6 +67,17 @@ def _text(values: tuple[float, ...]) -> str:
     return " ".join(repr(float(x)) for x in values)
 
 
+def _scalar(raw: str) -> tuple[float, str]:
+    """``raw`` as a number, and why it is not a finite one (``""`` if it is)."""
+    text = raw.strip()
+    if _NUMBER.fullmatch(text):
+        value = float(text)
+        return value, "" if math.isfinite(value) else "is not finite"
+    if text.lower().lstrip("+-") in ("nan", "inf", "infinity"):
+        return math.nan, "is not finite"
+    return math.nan, "is not a number"
+
+
 @dataclass(frozen=True)
 class Mimic:
     """A moving joint that the URDF says follows another: ``q = multiplier q_leader + offset``.
@@ -262,12 +273,9 @@ class _Reader:
         raw = mass_el.get("value")
         if raw is None:
             raise bad("<mass> has no value attribute (urdfdom would read 0 kg)")
-        if not _NUMBER.fullmatch(raw.strip()) and raw.strip().lower().lstrip("+-") not in (
-                "nan", "inf", "infinity"):
-            raise bad(f"<mass value={raw!r}> is not a number (urdfdom would read 0 kg)")
-        mass = float(raw)
-        if not math.isfinite(mass):
-            raise bad(f"<mass value={raw!r}> is not finite (urdfdom would read 0 kg)")
+        mass, problem = _scalar(raw)
+        if problem:
+            raise bad(f"<mass value={raw!r}> {problem} (urdfdom would read 0 kg)")
         if mass < 0.0:
             raise bad(f"negative mass {mass:g} kg")
         try:
@@ -287,13 +295,9 @@ class _Reader:
             if raw is None:
                 raise bad(f"<inertia> has no {attr} attribute (urdfdom would drop the link's "
                           "mass)")
-            if not _NUMBER.fullmatch(raw.strip()):
-                kind = "finite" if raw.strip().lower().lstrip("+-") in ("nan", "inf",
-                                                                        "infinity") else "a number"
-                raise bad(f"<inertia {attr}={raw!r}> is not {kind}")
-            values[attr] = float(raw)
-            if not math.isfinite(values[attr]):
-                raise bad(f"<inertia {attr}={raw!r}> is not finite")
+            values[attr], problem = _scalar(raw)
+            if problem:
+                raise bad(f"<inertia {attr}={raw!r}> {problem}")
         v = values
         matrix = np.array([[v["ixx"], v["ixy"], v["ixz"]], [v["ixy"], v["iyy"], v["iyz"]],
                            [v["ixz"], v["iyz"], v["izz"]]])
@@ -321,7 +325,7 @@ class _Reader:
             norm = math.sqrt(sum(x * x for x in xyz))
             if norm < 1e-12:
                 raise self.error(f"{what} <axis>", "the axis is the zero vector")
-            if kind == "planar" and (abs(xyz[2]) / norm < 1.0 - 1e-12):
+            if kind == "planar" and xyz[2] / norm < 1.0 - 1e-12:
                 raise self.error(f"{what} <axis>", f"xyz={_text(xyz)!r}: Pinocchio's planar "
                                  "joint moves in the x-y plane of its frame, so its normal must "
                                  "be 0 0 1; rotate the joint's <origin> instead")
@@ -450,7 +454,9 @@ def read_urdf(path: str | os.PathLike[str], base: str = "free-flyer") -> UrdfMod
             "planar" (a ``JointModelPlanar`` root) or "fixed" (no root joint).
 
     Returns:
-        The model and the checked description (repairs, mimic joints).
+        The model and the checked description (repairs, mimic joints). Mimic
+        joints are independent joints in this model: use
+        :func:`ffct.robot.loading.build_model`, which locks them with their leaders.
 
     Raises:
         RobotFileError, UrdfError, LinkInertialError: See :func:`describe_urdf`.
