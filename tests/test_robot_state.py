@@ -8,9 +8,9 @@ import pytest
 import ffct
 from ffct.catalog import example_robot_urdf, urdf_dir
 from ffct.cli import main
-from ffct.objects import paper_cooperative_system
 from ffct.robot import UNIT_NORM_TOL, StateSpace
 from ffct.simulation.closed_chain import ClosedChainPlant
+from ffct.simulation.scenarios.paper import paper_cooperative_system
 
 
 @pytest.fixture(scope="module")

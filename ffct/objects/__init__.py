@@ -31,16 +31,13 @@ for two point grasps on a planar robot (:attr:`CooperativeSystem.nq` and
 """
 
 from ffct.objects.grasp import GRASP_KINDS, Grasp
-from ffct.objects.paper import PAPER_OBJECT_MASS, paper_cooperative_system
 from ffct.objects.rigid_object import RigidObject
 from ffct.objects.system import MIN_GRASP_SEPARATION, CooperativeSystem
 
 __all__ = [
     "GRASP_KINDS",
     "MIN_GRASP_SEPARATION",
-    "PAPER_OBJECT_MASS",
     "CooperativeSystem",
     "Grasp",
     "RigidObject",
-    "paper_cooperative_system",
 ]
