@@ -14,7 +14,14 @@ from ffct.peers.base import (
 )
 from ffct.peers.drake import DrakeFullOrderController, DrakeModel
 from ffct.peers.spart import SpartFullOrderController, SpartModel, SpartState, spart_urdf
-from ffct.peers.timing import PEERS, PeerSteps, peer_controller, peer_step_callables, peer_steps
+from ffct.peers.timing import (
+    PEERS,
+    PeerSteps,
+    peer_controller,
+    peer_step_callables,
+    peer_steps,
+    suite_state,
+)
 
 __all__ = [
     "DrakeFullOrderController",
@@ -33,4 +40,5 @@ __all__ = [
     "peer_steps",
     "robot_urdf",
     "spart_urdf",
+    "suite_state",
 ]

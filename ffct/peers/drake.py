@@ -172,7 +172,9 @@ class DrakeModel:
         """``T-dot v`` (nv,): ``vdot_drake = T qdd + T-dot v``."""
         out = np.zeros(self.nv)
         c = self.body_v
-        out[c + 3:c + 6] = _rotation_xyzw(q[3:7]) @ np.cross(v[3:6], v[:3])
+        w, u = v[3:6], v[:3]
+        out[c + 3:c + 6] = _rotation_xyzw(q[3:7]) @ np.array(
+            [w[1] * u[2] - w[2] * u[1], w[2] * u[0] - w[0] * u[2], w[0] * u[1] - w[1] * u[0]])
         return out
 
 

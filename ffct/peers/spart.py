@@ -96,6 +96,12 @@ def _skew(x: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -x[2], x[1]], [x[2], 0.0, -x[0]], [-x[1], x[0], 0.0]])
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x b`` for 3-vectors (``np.cross`` costs ~10 us a call)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
 def _shift(r: np.ndarray) -> np.ndarray:
     """SPART's twist-propagation block ``[[I, 0], [skew(r), I]]``."""
     b = np.eye(6)
@@ -135,22 +141,20 @@ def mcb(i0: np.ndarray, im: np.ndarray, bij: np.ndarray, bi0: np.ndarray,
 
 def gim(m0: np.ndarray, mm: np.ndarray, bij: np.ndarray, bi0: np.ndarray, p0: np.ndarray,
         pm: np.ndarray, spart_robot: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """SPART's ``GIM.m``: generalized inertia blocks ``H0`` (6, 6), ``H0m`` (6, n_q), ``Hm``."""
-    n, n_q = spart_robot.n_links_joints, spart_robot.n_q
-    joints = spart_robot.joints
-    h0 = p0.T @ m0 @ p0
-    hm = np.zeros((n_q, n_q))
-    h0m = np.zeros((6, n_q))
-    for j in range(n):
-        if joints[j].type == 0:
-            continue
-        qj = int(joints[j].q_id) - 1
-        for i in range(j, n):
-            if joints[i].type != 0:
-                qi = int(joints[i].q_id) - 1
-                hm[qi, qj] = hm[qj, qi] = pm[:, i] @ mm[i] @ bij[i, j] @ pm[:, j]
-        h0m[:, qj] = pm[:, j] @ mm[j] @ bi0[j] @ p0
-    return h0, h0m, hm
+    """SPART's ``GIM.m``: generalized inertia blocks ``H0`` (6, 6), ``H0m`` (6, n_q), ``Hm``.
+
+    ``GIM.m``'s double loop ``Hm(i, j) = pm_i' Mm_i Bij pm_j`` (i >= j), vectorized:
+    ``Bij`` is zero unless link j is link i or one of its ancestors, which have
+    lower ids, so the full product is lower triangular.
+    """
+    moving = [i for i, jt in enumerate(spart_robot.joints) if jt.type != 0]
+    order = np.argsort([spart_robot.joints[i].q_id for i in moving])
+    moving = np.asarray(moving)[order]  # links of q_id 1..n_q
+    row = np.einsum("ai,iab->ib", pm, mm)  # pm_i' Mm_i, (n, 6)
+    low = np.einsum("ib,ijbc,cj->ij", row, bij, pm)[np.ix_(moving, moving)]
+    hm = low + low.T - np.diag(np.diag(low))
+    h0m = np.einsum("ib,ibc->ic", row[moving], bi0[moving]) @ p0
+    return p0.T @ m0 @ p0, h0m.T, hm
 
 
 def jacob(rp: np.ndarray, r0: np.ndarray, rl: np.ndarray, p0: np.ndarray, pm: np.ndarray,
@@ -280,8 +284,8 @@ class SpartModel:
         self.joint_link = {name: int(sp_robot.joints[jid - 1].child_link)
                            for name, jid in keys["joint_id"].items()}
         base = [name for name, lid in self.link_id.items() if lid == 0][0]
-        base_inertial = ET.parse(path).getroot().find(f"link[@name='{base}']/inertial")
-        t_c = module._get_transform_from_origin(base_inertial.find("origin"))
+        origin = ET.parse(path).getroot().find(f"link[@name='{base}']/inertial/origin")
+        t_c = module._get_transform_from_origin(origin)  # identity without <origin>
         self.base_rotation = t_c[:3, :3].copy()  # R_c: base inertial frame in the body frame
         self.base_com = t_c[:3, 3].copy()  # c: base centre of mass in the body frame [m]
 
@@ -296,7 +300,7 @@ class SpartModel:
             qm[self.continuous] = np.arctan2(q[k + 1], q[k])
         return SpartState(rot @ self.base_rotation, q[:3] + rot @ c, qm,
                           np.concatenate([self.base_rotation.T @ omega,
-                                          rot @ (v[:3] + np.cross(omega, c))]),
+                                          rot @ (v[:3] + _cross(omega, c))]),
                           v[self.v_index])
 
     def velocity_map(self, q: np.ndarray) -> np.ndarray:
@@ -314,7 +318,7 @@ class SpartModel:
         """``T-dot v`` (nv,): ``[u0dot; umdot] = T qdd + T-dot v``."""
         omega = v[3:6]
         out = np.zeros(self.robot.nv)
-        out[3:6] = _rotation_xyzw(q[3:7]) @ np.cross(omega, v[:3] + np.cross(omega, self.base_com))
+        out[3:6] = _rotation_xyzw(q[3:7]) @ _cross(omega, v[:3] + _cross(omega, self.base_com))
         return out
 
     def point(self, frame: str) -> tuple[int, np.ndarray]:
@@ -387,7 +391,7 @@ class SpartModel:
                 k.tL[:, lid - 1], tldot[:, lid - 1]
         d = rot @ offset
         w = tw[:3]
-        acc = twd[3:] + np.cross(twd[:3], d) + np.cross(w, np.cross(w, d))
+        acc = twd[3:] + _cross(twd[:3], d) + _cross(w, _cross(w, d))
         return r + d, np.concatenate([twd[:3], acc])
 
 

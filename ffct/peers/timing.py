@@ -23,7 +23,8 @@ from ffct.peers.spart import SpartFullOrderController
 from ffct.robot import Robot
 from ffct.tasks import EndpointTask, endpoint_tasks
 
-__all__ = ["PEERS", "PeerSteps", "peer_controller", "peer_step_callables", "peer_steps"]
+__all__ = ["PEERS", "SPART_EXAMPLE_DEG", "PeerSteps", "peer_controller", "peer_step_callables",
+           "peer_steps", "suite_state"]
 
 #: The peers, in the order the benchmark shows them.
 PEERS: tuple[str, ...] = ("spartpy", "drake")
@@ -90,15 +91,13 @@ def _bind(ctrl: object, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> Callable
     return lambda: ctrl.compute(q, v, a)  # type: ignore[attr-defined]
 
 
-def peer_step_callables(robot_name: str, kind: str = "position", seed: int = 0,
-                        peers: Sequence[str] = PEERS) -> PeerSteps:
-    """The peers' steps on the benchmark suite's state of one case.
+def suite_state(robot_name: str, kind: str = "position", seed: int = 0
+                ) -> tuple[Robot, list[EndpointTask], np.ndarray, np.ndarray, np.ndarray]:
+    """The benchmark suite's robot, tasks and state (q, v, desired accel) of one case.
 
-    Args:
-        robot_name: A catalog robot or a URDF path (e.g. :func:`~ffct.peers.spart_urdf`).
-        kind: Task kind of every arm endpoint.
-        seed: Seed of the random velocity and desired accelerations.
-        peers: Which peers to build.
+    ``q`` is the catalog's ready configuration (robots without one get SPART's
+    example joint angles, :data:`SPART_EXAMPLE_DEG`), ``v = 0.3 N(0, 1)`` and
+    ``a = N(0, 1)`` drawn in that order from ``default_rng(seed)``.
     """
     robot = catalog.load(robot_name)
     rng = np.random.default_rng(seed)
@@ -109,5 +108,18 @@ def peer_step_callables(robot_name: str, kind: str = "position", seed: int = 0,
         q = robot.q_from_angles(angles, degrees=True)
     v = 0.3 * rng.standard_normal(robot.nv)
     tasks = endpoint_tasks(robot, kind)
-    a = rng.standard_normal(sum(t.dim for t in (t.bind(robot) for t in tasks)))
-    return peer_steps(robot, tasks, q, v, a, peers)
+    a = rng.standard_normal(sum(t.bind(robot).dim for t in tasks))
+    return robot, tasks, q, v, a
+
+
+def peer_step_callables(robot_name: str, kind: str = "position", seed: int = 0,
+                        peers: Sequence[str] = PEERS) -> PeerSteps:
+    """The peers' steps on the benchmark suite's state of one case (:func:`suite_state`).
+
+    Args:
+        robot_name: A catalog robot or a URDF path (e.g. :func:`~ffct.peers.spart_urdf`).
+        kind: Task kind of every arm endpoint.
+        seed: Seed of the random velocity and desired accelerations.
+        peers: Which peers to build.
+    """
+    return peer_steps(*suite_state(robot_name, kind, seed), peers)
