@@ -18,6 +18,7 @@ import platform
 import statistics
 import sys
 import time
+from importlib import metadata
 from pathlib import Path
 
 import numpy as np
@@ -91,11 +92,10 @@ def main(repeats: int = 15, target_s: float = 0.02, spart: str | None = None) ->
                   f"  x{row['ratio'][var]:6.2f} simplified{err_s}")
     versions = {"python": platform.python_version(), "pin": pin.__version__,
                 "numpy": np.__version__}
-    for mod in ("SPARTpy", "pydrake"):
+    for dist in ("spartpy", "drake"):
         try:
-            m = __import__(mod)
-            versions[mod] = getattr(m, "__version__", "")
-        except ImportError:
+            versions[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
             continue
     payload = {"machine": {"platform": platform.platform(), "cores": os.cpu_count(),
                            "versions": versions,

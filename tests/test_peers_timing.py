@@ -1,6 +1,6 @@
 """The peers' step callables for the benchmark, and what happens without the extra."""
 
-import importlib.util
+import importlib
 import sys
 
 import numpy as np
@@ -18,7 +18,16 @@ from ffct.peers import (
 )
 from ffct.tasks import endpoint_tasks
 
-HAVE_PEERS = all(importlib.util.find_spec(m) is not None for m in ("SPARTpy", "pydrake"))
+
+def importable(module):
+    try:
+        importlib.import_module(module)
+    except ImportError:
+        return False
+    return True
+
+
+HAVE_PEERS = importable("SPARTpy") and importable("pydrake.multibody.plant")
 needs_peers = pytest.mark.skipif(not HAVE_PEERS, reason="spartpy or drake not installed "
                                  "(extra 'peers')")
 
