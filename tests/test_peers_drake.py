@@ -1,5 +1,7 @@
 """Drake as a peer: equal torques and equal dynamics on a MultibodyPlant from the same URDF."""
 
+import warnings
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -17,7 +19,9 @@ def spart_robot():
     pytest.importorskip("SPARTpy", reason="spartpy not installed (extra 'peers')")
     from ffct.peers import spart_urdf
     try:
-        return ffct.load_robot(spart_urdf())
+        with warnings.catch_warnings():  # one warning per repair, tested by the robot tests
+            warnings.simplefilter("ignore")
+            return ffct.load_robot(spart_urdf())
     except ffct.RobotFileError:
         pytest.skip("ffct cannot load SPART's bundled URDF yet (revolute joints without "
                     "<limit>)")

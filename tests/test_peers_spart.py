@@ -1,5 +1,7 @@
 """SPART (spartpy) as a peer: equal torques, dynamics, and forward dynamics driven by ffct."""
 
+import warnings
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -22,7 +24,9 @@ N_STATES = 6
 @pytest.fixture(scope="module")
 def spart_robot():
     try:
-        return ffct.load_robot(spart_urdf())
+        with warnings.catch_warnings():  # one warning per repair, tested by the robot tests
+            warnings.simplefilter("ignore")
+            return ffct.load_robot(spart_urdf())
     except ffct.RobotFileError:
         pytest.skip("ffct cannot load SPART's bundled URDF yet (revolute joints without "
                     "<limit>)")
