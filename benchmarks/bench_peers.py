@@ -77,10 +77,12 @@ def main(repeats: int = 15, target_s: float = 0.02, spart: str | None = None) ->
         samples = interleaved(fns, repeats, target_s)
         base = samples["simplified"]
         row = {"case": label, "nv": robot.nv, "task_rows": len(a), "missing": steps.missing,
-               "tau_error": steps.tau_error, "median_us": {}, "iqr_rel": {}, "ratio": {}}
+               "tau_error": steps.tau_error, "median_us": {}, "best_us": {}, "iqr_rel": {},
+               "ratio": {}}
         for var, s in samples.items():
             q1, med, q3 = statistics.quantiles(s, n=4)
             row["median_us"][var] = med
+            row["best_us"][var] = min(s)
             row["iqr_rel"][var] = (q3 - q1) / med
             row["ratio"][var] = statistics.median(x / y for x, y in zip(s, base, strict=True))
         rows.append(row)
@@ -89,7 +91,8 @@ def main(repeats: int = 15, target_s: float = 0.02, spart: str | None = None) ->
             err = row["tau_error"].get(var)
             err_s = f"   |tau - ffct| {err:.1e} N m" if err is not None else ""
             print(f"  {var:16s} {row['median_us'][var]:9.1f} us  +-{row['iqr_rel'][var]:5.1%}"
-                  f"  x{row['ratio'][var]:6.2f} simplified{err_s}")
+                  f"  best {row['best_us'][var]:8.1f} us  x{row['ratio'][var]:6.2f} simplified"
+                  f"{err_s}")
     versions = {"python": platform.python_version(), "pin": pin.__version__,
                 "numpy": np.__version__}
     for dist in ("spartpy", "drake"):

@@ -115,8 +115,7 @@ class DrakeModel:
         self.body_rows = np.arange(self.body_v, self.body_v + 6)
         self.joint_cols = self.v_to  # Drake's columns of ffct's joints, in ffct's order
         self.forces = tree.MultibodyForces(plant)  # zero: no external forces
-        self._q = plant.GetPositions(self.context).copy()
-        self._v = np.zeros(self.nv)
+        self._q = plant.GetPositions(self.context).copy()  # welds' and defaults' template
 
     def frame(self, name: str) -> object:
         """Drake's frame for ffct frame ``name`` (a link, or a joint's child frame).
@@ -136,7 +135,7 @@ class DrakeModel:
 
     def state(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The state (q, v) of ffct as Drake's (positions, velocities)."""
-        qd, vd = self._q, self._v
+        qd, vd = self._q.copy(), np.empty(self.nv)
         b, c = self.body_q, self.body_v
         qd[b] = q[6]
         qd[b + 1:b + 4] = q[3:6]
