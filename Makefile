@@ -5,7 +5,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.ffct-installed
-EXTRAS ?= test,plot,dev,dask,mujoco
+EXTRAS ?= test,plot,dev,dask,mujoco,peers
 OUT    ?= reproduction
 # The editable install maps module names to files when it is made, so adding or
 # removing a module needs a reinstall: the stamp depends on the list of modules.
