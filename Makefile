@@ -5,10 +5,10 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.ffct-installed
-EXTRAS ?= test,plot,dev,dask,mujoco
+EXTRAS ?= test,dev
 OUT    ?= reproduction
 
-.PHONY: run test lint bench clean venv
+.PHONY: run test lint bench clean venv wheel-test
 
 $(STAMP): pyproject.toml CMakeLists.txt $(wildcard urdf/*.urdf)
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -18,15 +18,20 @@ $(STAMP): pyproject.toml CMakeLists.txt $(wildcard urdf/*.urdf)
 
 venv: $(STAMP)
 
+# the report shows the benchmark results committed in benchmarks/results (make bench)
 run: $(STAMP)
-	$(BIN)/ffct reproduce --out $(OUT)
+	$(BIN)/ffct reproduce --out $(OUT) --bench-results benchmarks/results
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
 # one BLAS thread: the baselines' numpy solves must not spin a second thread on 2 cores
 bench: $(STAMP)
-	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/ffct bench
+	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/ffct bench --out benchmarks/results
+
+# the wheel, installed in a fresh virtual environment outside the checkout (.ci/wheel-test)
+wheel-test: $(STAMP)
+	PYTHON=$(BIN)/python bash .ci/wheel-test
 
 lint: $(STAMP)
 	$(BIN)/ruff check ffct tests benchmarks urdf

@@ -6,7 +6,11 @@ endpoint rows for all accelerations; a simplified one neglects body acceleration
 keeps body velocity, and solves only the fixed-base arm Jacobian.
 """
 
-from ffct.catalog import load, names, ready_configuration
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
 from ffct.errors import (
     AnalysisError,
     ArmNotFoundError,
@@ -29,9 +33,24 @@ from ffct.errors import (
     TaskError,
     UnknownRobotError,
 )
-from ffct.robot import Arm, Payload, Robot, load_robot
+
+if TYPE_CHECKING:
+    from ffct.catalog import load, names, ready_configuration
+    from ffct.robot import Arm, Payload, Robot, load_robot
 
 __version__ = "0.1.0"
+
+# Names imported on first use (PEP 562): importing ``ffct`` (and so ``ffct.cli`` for
+# ``ffct --help``) does not import Pinocchio; the first ``ffct.load`` does.
+_LAZY = {
+    "Arm": "ffct.robot",
+    "Payload": "ffct.robot",
+    "Robot": "ffct.robot",
+    "load": "ffct.catalog",
+    "load_robot": "ffct.robot",
+    "names": "ffct.catalog",
+    "ready_configuration": "ffct.catalog",
+}
 
 __all__ = [
     "AnalysisError",
@@ -62,3 +81,16 @@ __all__ = [
     "names",
     "ready_configuration",
 ]
+
+
+def __getattr__(name: str) -> object:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'ffct' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY})

@@ -626,30 +626,38 @@ def plot_scaling(rows: Sequence[SuiteRow], path: str | os.PathLike[str]) -> Path
     return out
 
 
-def results_dir() -> Path:
-    """Where ``ffct bench`` writes its results: ``benchmarks/results/`` of the checkout."""
-    return Path(__file__).resolve().parent.parent / "benchmarks" / "results"
+def results_dir(ctx: object = None) -> Path:
+    """Where the report reads ``ffct bench`` results.
+
+    ``ctx.bench_results`` (``ffct reproduce --bench-results DIR``), else the default
+    folder of ``ffct bench``: ``bench-results`` in the current directory.
+    """
+    folder = getattr(ctx, "bench_results", None)
+    return Path("bench-results") if folder is None else Path(folder)
 
 
 def report_section(ctx: object) -> object:
-    """The benchmark section of ``ffct reproduce``: the last full ``ffct bench`` run.
+    """The benchmark section of ``ffct reproduce``: the last ``ffct bench`` run.
 
     Timing is not repeated here (a report must be quick and a timing is a property of
-    the machine): the section renders ``benchmarks/results/bench.json`` and its plot,
-    and checks the paper's savings claim against the operation counts and the times.
+    the machine): the section renders ``bench.json`` and its plot from the folder
+    ``ffct reproduce --bench-results DIR`` names, and checks the paper's savings claim
+    against the operation counts and the times.
     """
     import shutil
 
     from ffct.analysis import opcount
     from ffct.report import SectionOutput, fmt, table
 
-    path = results_dir() / "bench.json"
+    folder = results_dir(ctx)
+    path = folder / "bench.json"
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
         rows = data["rows"]
     except (OSError, ValueError, KeyError):
-        return SectionOutput(f"No benchmark results at `{path}`: run `make bench` (or `ffct "
-                             "bench`) to measure them, then rebuild the report.")
+        return SectionOutput(f"No benchmark results at `{path}`: run `ffct bench --out "
+                             f"{folder}` (add `--quick` for a run of seconds), then "
+                             f"`ffct reproduce --bench-results {folder}`.")
     machine = data.get("machine", {})
     versions = ", ".join(f"{k} {v}" for k, v in machine.get("versions", {}).items())
     variants = ["simplified", "full-augmented", "full-structured", "generalized-jacobian",
@@ -664,7 +672,7 @@ def report_section(ctx: object) -> object:
         cells.append(fmt(r["floor_ratios"]["simplified"], 2))
         body.append(cells)
     files = []
-    plot = results_dir() / "bench_scaling.png"
+    plot = folder / "bench_scaling.png"
     if plot.is_file():
         target = ctx.path("bench_scaling.png")  # type: ignore[attr-defined]
         shutil.copyfile(plot, target)
@@ -673,7 +681,7 @@ def report_section(ctx: object) -> object:
     counts = {row.case: row.paper_convention for row in opcount.paper_comparison()}
     full20 = counts["3D, two 7-DoF arms, full order"]
     simp20 = counts["3D, two 7-DoF arms, simplified, decoupled"]
-    text = [f"From `benchmarks/results/bench.json` (`{data.get('mode', 'full')}` run of `ffct "
+    text = [f"From `{path}` (`{data.get('mode', 'full')}` run of `ffct "
             f"bench` on {machine.get('date', '?')}, {machine.get('cpu', '?')}, "
             f"{machine.get('cores', '?')} cores, {versions}): median microseconds per control "
             "step and, in parentheses, the ratio to the simplified step measured in the same "

@@ -1,23 +1,46 @@
 """The ``ffct`` command.
 
-Each module of :mod:`ffct.commands` registers its subcommands in :data:`COMMANDS`
-through :func:`command` (so adding a command is adding a module); each gets an
-``argparse`` subparser and returns a process exit code. Every :class:`FfctError` is
-reported as one line on stderr with exit code 2, never as a traceback.
+Each public module of :mod:`ffct.commands` registers its subcommands in
+:data:`COMMANDS` through :func:`command` (so adding a command is adding a module);
+each gets an ``argparse`` subparser and returns a process exit code. Command modules
+import nothing heavy at module level: ``ffct --help`` lists them without importing
+Pinocchio, and only the selected command configures its arguments (which may import
+the library, e.g. to list the catalog robots).
+
+Every argument is checked before anything is computed; a bad one, and every
+:class:`~ffct.errors.FfctError` raised later, is reported as one line on stderr with
+exit code 2, never as a traceback (see :data:`EXIT_CODES`).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import shlex
 import sys
+import textwrap
 from collections.abc import Callable, Sequence
+from typing import NoReturn
 
-from ffct import catalog
 from ffct.errors import FfctError
-from ffct.robot import Robot
 
 Handler = Callable[[argparse.Namespace], int]
 COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Handler]] = {}
+
+#: What the exit codes of ``ffct`` mean (also the epilog of ``ffct --help``).
+EXIT_CODES = {
+    0: "success",
+    1: "the operating system failed a write (disk full, I/O error); the output folder "
+       "keeps the previous run",
+    2: "invalid arguments or input, reported as one line before anything is computed "
+       "(unknown robot or scenario, a value out of range, --out an existing file or not "
+       "writable), or an ffct error while running (e.g. a singular configuration)",
+    130: "interrupted (Ctrl-C); the output folder keeps the previous run",
+}
+
+
+class UsageError(FfctError, ValueError):
+    """Arguments of an ``ffct`` subcommand that do not fit together (exit code 2)."""
 
 
 def command(name: str, help_text: str,
@@ -29,72 +52,122 @@ def command(name: str, help_text: str,
     return wrap
 
 
-def add_robot_arguments(p: argparse.ArgumentParser, nargs: str | None = None) -> None:
-    """Arguments that select a robot: a catalog name or URDF path, and its base kind."""
-    p.add_argument("robot", nargs=nargs, help=f"catalog robot ({', '.join(catalog.names())}) "
-                   "or a URDF path")
-    p.add_argument("--base", default="free-flyer", choices=["free-flyer", "planar", "fixed"],
-                   help="base kind for a URDF path (default: free-flyer)")
-    p.add_argument("--endpoint", action="append", default=None, metavar="[ARM=]FRAME",
-                   help="endpoint frame of an arm, repeatable (URDF paths only)")
-    p.add_argument("--lock", action="append", default=[], metavar="JOINT",
-                   help="joint to lock, repeatable (URDF paths only)")
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """Shows each option's default (unless it is empty or the help already says it)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        text = action.help or ""
+        empty = action.default is None or action.default is False or action.default == []
+        if empty or action.default is argparse.SUPPRESS or "default" in text:
+            return text
+        return super()._get_help_string(action)
 
 
-def robot_from_args(name: str, args: argparse.Namespace) -> Robot:
-    """Load the robot that :func:`add_robot_arguments` describes."""
-    if name in catalog.CATALOG:
-        return catalog.load(name)
-    endpoints = None
-    if args.endpoint:
-        pairs = [e.split("=", 1) if "=" in e else (None, e) for e in args.endpoint]
-        if all(k is not None for k, _ in pairs):
-            endpoints = dict(pairs)
-        else:
-            endpoints = [f for _, f in pairs]
-    return catalog.load(name, base=args.base, endpoints=endpoints, locked_joints=args.lock)
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line: ``ffct CMD: error: ...``."""
+
+    def error(self, message: str) -> NoReturn:
+        """Print one line and exit with code 2 (argparse prints usage first)."""
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of the ``ffct`` command."""
-    _load_subcommands()
-    parser = argparse.ArgumentParser(
-        prog="ffct",
-        description="Computed-torque control of free-flying robots: full-order vs simplified.")
+def _epilog() -> str:
+    lines = ["exit codes:"]
+    for code, text in EXIT_CODES.items():
+        lines += textwrap.wrap(text, 78, initial_indent=f"  {code:<5d}",
+                               subsequent_indent=" " * 7)
+    return "\n".join(lines)
+
+
+def build_parser(selected: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The argument parser of the ``ffct`` command.
+
+    Args:
+        selected: Subcommands whose arguments are configured (``None``: all). The
+            others are listed with their one-line help only, which keeps
+            ``ffct --help`` free of library imports.
+    """
     from ffct import __version__
 
+    _load_subcommands()
+    parser = Parser(
+        prog="ffct", formatter_class=HelpFormatter, epilog=_epilog(),
+        description="Computed-torque control of free-flying robots: full-order vs "
+                    "simplified.\nRun 'ffct COMMAND --help' for a command's arguments.")
     parser.add_argument("--version", action="version", version=f"ffct {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for name, (help_text, configure, handler) in COMMANDS.items():
-        p = sub.add_parser(name, help=help_text, description=help_text)
-        configure(p)
-        p.set_defaults(handler=handler)
+        p = sub.add_parser(name, help=help_text, description=help_text,
+                           formatter_class=HelpFormatter,
+                           epilog="exit codes: 0 success, 1 a write failed, 2 invalid "
+                                  "arguments or input, 130 interrupted (see ffct --help)")
+        if selected is None or name in selected:
+            configure(p)
+        p.set_defaults(handler=handler, parser=p)
     return parser
 
 
+def explicit_command(parser: argparse.ArgumentParser, args: argparse.Namespace) -> str:
+    """The command line of a run with every argument spelled out (defaults included)."""
+    words = ["ffct", args.command]
+    for action in parser._actions:
+        if isinstance(action, argparse._HelpAction) or not action.dest:
+            continue
+        value = getattr(args, action.dest, None)
+        values = value if isinstance(value, list) else [value]
+        if not action.option_strings:
+            words += [str(v) for v in values if v is not None]
+        elif isinstance(action, argparse._StoreTrueAction):
+            words += [action.option_strings[-1]] if value else []
+        else:
+            for v in values:
+                if v is not None:
+                    words += [action.option_strings[-1], str(v)]
+    return shlex.join(words)
+
+
 def _load_subcommands() -> None:
-    """Import every module of :mod:`ffct.commands`; each registers its subcommands."""
+    """Import every public module of :mod:`ffct.commands`; each registers its commands."""
     import importlib
     import pkgutil
 
     import ffct.commands
 
     for info in sorted(pkgutil.iter_modules(ffct.commands.__path__), key=lambda m: m.name):
-        importlib.import_module(f"ffct.commands.{info.name}")
+        if not info.name.startswith("_"):
+            importlib.import_module(f"ffct.commands.{info.name}")
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the ``ffct`` command; returns the exit code."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    """Run the ``ffct`` command; returns the exit code (see :data:`EXIT_CODES`)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(argv[:1])
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help, --version, or an argument error already printed
+        return exc.code if isinstance(exc.code, int) else 2
+    args.command_line = shlex.join(["ffct", *argv])
+    args.explicit_command = explicit_command(args.parser, args)
+    prog = f"ffct {args.command}"
     try:
         return int(args.handler(args))
     except FfctError as exc:
-        print(f"ffct {args.command}: error: {exc}", file=sys.stderr)
+        print(f"{prog}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # stdout closed early (``ffct info | head``): stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
+    except OSError as exc:
+        print(f"{prog}: error: {_one_line(exc)}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
+        print(f"{prog}: interrupted; the output folder keeps the previous run",
+              file=sys.stderr)
         return 130
 
 

@@ -105,6 +105,9 @@ class ReportContext:
         results: Results shared between sections, by name.
         claims: Claims checked so far.
         section: Key of the section being built.
+        bench_results: Folder of the ``ffct bench`` results the benchmark section
+            renders (``None``: ``bench-results`` in the current directory).
+        command: The command line that built the report (for the reproducibility note).
     """
 
     out: Path
@@ -117,6 +120,8 @@ class ReportContext:
     results: dict[str, object] = field(default_factory=dict)
     claims: list[Claim] = field(default_factory=list)
     section: str = ""
+    bench_results: Path | None = None
+    command: str = ""
 
     def path(self, name: str) -> Path:
         """Path of an output file in the report directory (created as needed)."""
@@ -243,7 +248,8 @@ def _load_sections() -> None:
 
 def generate_report(out: str | Path, *, fast: bool = False, executor: object = None,
                     log: Callable[[str], None] = print,
-                    only: Sequence[str] | None = None) -> ReportResult:
+                    only: Sequence[str] | None = None, bench_results: str | Path | None = None,
+                    command: str = "") -> ReportResult:
     """Build every section and write ``report.md`` with its figures into ``out``.
 
     Args:
@@ -252,6 +258,8 @@ def generate_report(out: str | Path, *, fast: bool = False, executor: object = N
         executor: Anything :func:`ffct.executor.as_executor` accepts.
         log: Progress printer (one line per section).
         only: Build only these section keys (the summary and timing still appear).
+        bench_results: Folder holding ``bench.json`` from ``ffct bench --out DIR``.
+        command: The command line to record in the report.
 
     Returns:
         The paths written and the claims checked.
@@ -264,7 +272,9 @@ def generate_report(out: str | Path, *, fast: bool = False, executor: object = N
     out_dir.mkdir(parents=True, exist_ok=True)
     ex = as_executor(executor)
     ctx = ReportContext(out_dir, fast, ex, log, points=13 if fast else 61,
-                        grid_step=45.0 if fast else 15.0, samples=12 if fast else 200)
+                        grid_step=45.0 if fast else 15.0, samples=12 if fast else 200,
+                        bench_results=None if bench_results is None else Path(bench_results),
+                        command=command)
     ordered = sorted(SECTIONS.values(), key=lambda s: (s.order, s.key))
     if only is not None:
         unknown = sorted(set(only) - set(SECTIONS))

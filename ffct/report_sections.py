@@ -806,9 +806,10 @@ def _reproducibility(ctx: ReportContext) -> SectionOutput:
     elapsed = time.perf_counter() - float(ctx.results.get("started", time.perf_counter()))
     rows = [(k, f"{v:.2f}") for k, v in seconds.items()]
     versions = ", ".join(f"{k} {v}" for k, v in info["versions"].items())  # type: ignore[union-attr]
+    command = ctx.command or f"ffct reproduce --out {ctx.out}" + (" --fast" if ctx.fast else "")
     text = [
-        f"`ffct reproduce --out {ctx.out}`{' --fast' if ctx.fast else ''} (ffct "
-        f"{__version__}), executor: {ctx.executor!r}; {ctx.points} points per sweep, "
+        f"`{command}` (ffct {__version__}), executor: {ctx.executor!r}; {ctx.points} points "
+        "per sweep, "
         f"{ctx.grid_step:g} deg configuration grid, {ctx.samples} Monte-Carlo samples. "
         f"Machine: {info['cpu']}, {info['cores']} cores, {platform.system()}; {versions}.",
         "",
@@ -835,5 +836,5 @@ delegated_section(
 
 delegated_section(
     "benchmarks", "Benchmark timings", 95, ("ffct.bench",),
-    "Benchmark timings will come from `ffct bench` (the benchmark suite writes its results "
-    "to `benchmarks/results/`).")
+    "Benchmark timings will come from `ffct bench --out DIR`, read back with `ffct reproduce "
+    "--bench-results DIR`.")

@@ -202,7 +202,7 @@ def test_bench_command_quick_writes_json_and_png(tmp_path, capsys):
     assert main(["bench", "--quick", "--repeats", "2", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "Whole control step" in out and "spacecraft-dual-7dof" in out and "6132" in out
-    payload = json.loads((tmp_path / "bench-quick.json").read_text())
+    payload = json.loads((tmp_path / "bench.json").read_text())
     assert payload["machine"]["versions"]["pin"] == pin.__version__
     assert {"python", "numpy"} <= set(payload["machine"]["versions"])
     assert payload["mode"] == "quick"
@@ -212,7 +212,7 @@ def test_bench_command_quick_writes_json_and_png(tmp_path, capsys):
         assert r["ratios"]["step:simplified"] == 1.0
         assert r["timings"]["step:full-augmented"]["median"] > 0
         assert all(e < 1e-6 for e in r["torque_error"].values())
-    png = (tmp_path / "bench-quick_scaling.png").read_bytes()
+    png = (tmp_path / "bench_scaling.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -249,21 +249,22 @@ def test_least_norm_count_is_what_the_kernel_does(m, n):
     assert opcount.paper_convention(opcount.least_norm_count(6, 7)) == 574
 
 
-def test_report_section_renders_the_last_suite_run(tmp_path, monkeypatch):
-    from ffct import bench, report
+def test_report_section_renders_the_last_suite_run(tmp_path):
+    from ffct import report
 
     results = tmp_path / "results"
-    assert main(["bench", "--quick", "--repeats", "2", "--no-mujoco", "--out", str(results)]) == 0
-    (results / "bench-quick.json").rename(results / "bench.json")
-    monkeypatch.setattr(bench, "results_dir", lambda: results)
+    assert main(["bench", "--quick", "--repeats", "2", "--no-mujoco", "--quiet", "--out",
+                 str(results)]) == 0
     res = report.generate_report(tmp_path / "report", fast=True, only=["benchmarks"],
-                                 log=lambda m: None)
+                                 log=lambda m: None, bench_results=results)
     text = res.path.read_text()
-    assert "From `benchmarks/results/bench.json` (`quick` run" in text
+    assert f"From `{results}/bench.json` (`quick` run" in text
     assert "| spacecraft-dual-7dof | 20 |" in text
     claims = [c for c in res.claims if c.section == "benchmarks"]
     assert all("6120 vs 644 operations" in c.ours for c in claims)
-    monkeypatch.setattr(bench, "results_dir", lambda: tmp_path / "nowhere")
     res = report.generate_report(tmp_path / "report2", fast=True, only=["benchmarks"],
-                                 log=lambda m: None)
-    assert "No benchmark results" in res.path.read_text()
+                                 log=lambda m: None, bench_results=tmp_path / "nowhere")
+    nowhere = tmp_path / "nowhere"
+    assert f"No benchmark results at `{nowhere}/bench.json`: run `ffct bench --out {nowhere}` " \
+           f"(add `--quick` for a run of seconds), then `ffct reproduce --bench-results " \
+           f"{nowhere}`." in res.path.read_text()

@@ -118,4 +118,4 @@ def test_unknown_section_is_an_error(tmp_path):
 def test_reproduce_cli_rejects_bad_jobs(tmp_path, capsys):
     assert main(["reproduce", "--out", str(tmp_path), "--fast", "--jobs", "-3",
                  "--section", "nominal"]) == 2
-    assert "jobs must be >= 0" in capsys.readouterr().err
+    assert "argument --jobs: must be an integer >= 1" in capsys.readouterr().err

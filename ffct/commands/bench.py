@@ -5,23 +5,27 @@ from __future__ import annotations
 import argparse
 import sys
 from dataclasses import asdict
-from pathlib import Path
 
-from ffct.cli import command
+from ffct.cli import UsageError, command
+from ffct.commands._args import add_out_argument, arguments_record, positive_int
+from ffct.commands._output import RunOutput, StepProgress
+
+#: Where ``ffct bench`` writes and ``ffct reproduce`` reads the results by default.
+DEFAULT_RESULTS = "bench-results"
 
 
 def _configure_bench(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true",
                    help="a few cases and repetitions (seconds; for tests and CI); the "
                    "default full mode times the named robots and k = 1..MAX_ARMS")
-    p.add_argument("--out", default="benchmarks/results",
-                   help="directory for the JSON and the plot (default: benchmarks/results)")
-    p.add_argument("--max-arms", type=int, default=14,
-                   help="largest k of the scaling family in full mode (default 14: n = 104)")
-    p.add_argument("--repeats", type=int, default=None,
+    p.add_argument("--max-arms", type=positive_int, default=14,
+                   help="largest k of the scaling family in full mode (14: n = 104)")
+    p.add_argument("--repeats", type=positive_int, default=None,
                    help="repetitions per case (default 31, quick 3)")
     p.add_argument("--no-mujoco", action="store_true", help="skip the MuJoCo baseline")
     p.add_argument("--no-plot", action="store_true", help="do not draw the scaling plot")
+    add_out_argument(p, DEFAULT_RESULTS, "bench.json and bench_scaling.png (what ffct "
+                     "reproduce --bench-results reads)")
 
 
 def _opcount_section() -> tuple[str, dict[str, object]]:
@@ -79,19 +83,22 @@ def _bench(args: argparse.Namespace) -> int:
     from ffct.spacecraft import MAX_ARMS
 
     if not 1 <= args.max_arms <= MAX_ARMS:
-        print(f"ffct bench: error: --max-arms must be in 1..{MAX_ARMS}", file=sys.stderr)
-        return 2
+        raise UsageError(f"--max-arms must be in 1..{MAX_ARMS}, got {args.max_arms}")
     if args.quick:
         cases = (*bench.QUICK_CASES, *bench.family_cases((1, 2, 3)))
-        repeats, target_s, stem = args.repeats or 3, 0.002, "bench-quick"
+        repeats, target_s = args.repeats or 3, 0.002
     else:
         cases = (*bench.NAMED_CASES, *bench.family_cases(range(1, args.max_arms + 1)))
-        repeats, target_s, stem = args.repeats or 31, 0.005, "bench"
+        repeats, target_s = args.repeats or 31, 0.005
     mujoco = bench.mujoco_available() and not args.no_mujoco
     text, counts = _opcount_section()
     print(text)
     print()
-    rows = bench.run_suite(cases, repeats, target_s, mujoco=mujoco)
+    progress = StepProgress("bench", args.quiet)
+    try:
+        rows = bench.run_suite(cases, repeats, target_s, mujoco=mujoco, progress=progress)
+    finally:
+        progress.close()
     named = [r for r in rows if not r.family] + [r for r in rows if r.family]
     print("Whole control step, median us per call, +-half the interquartile range, "
           "(ratio to the simplified step, same run):")
@@ -112,8 +119,8 @@ def _bench(args: argparse.Namespace) -> int:
         print(f"  {a.key:28s} {a.exponent:5.2f} / {b.exponent:5.2f}")
     print("Smallest n where the solve stage costs more than the step's floor: "
           + ", ".join(f"{v} {'-' if n is None else n}" for v, n in takeover.items()))
-    out = Path(args.out)
-    payload = {"benchmark": "suite", "mode": "quick" if args.quick else "full",
+    record = arguments_record(args)
+    payload = {"benchmark": "suite", "arguments": record, "mode": "quick" if args.quick else "full",
                "unit": "us per call", "repeats": repeats, "batch_s": target_s,
                "variants": {v: bench.VARIANT_NOTES[v] for v in bench.SUITE_VARIANTS
                             if mujoco or v != "mujoco"},
@@ -122,12 +129,15 @@ def _bench(args: argparse.Namespace) -> int:
                                    "(Jacobians, drift, mass matrix) to accelerations",
                           "floor": "the summed library calls (Pinocchio or MuJoCo) of the step"},
                "opcount": counts, "rows": rows, "fits": fits, "solve_takeover_n": takeover}
-    path = bench.write_json(out / f"{stem}.json", payload)
-    print(f"wrote {path}")
-    if not args.no_plot:
-        try:
-            print(f"wrote {bench.plot_scaling(rows, out / f'{stem}_scaling.png')}")
-        except ImportError:
-            print("no plot: matplotlib is not installed (pip install 'ffct[plot]')",
-                  file=sys.stderr)
+    with RunOutput(args.out, "bench", record) as run:
+        bench.write_json(run.dir / "bench.json", payload)
+        if not args.no_plot:
+            try:
+                bench.plot_scaling(rows, run.dir / "bench_scaling.png")
+            except ImportError:
+                print("no plot: matplotlib is not installed (pip install 'ffct[plot]')",
+                      file=sys.stderr)
+    for name in run.files:
+        print(f"wrote {args.out / name}")
+    print(f"ffct reproduce --bench-results {args.out} puts these results in the report")
     return 0

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from ffct import catalog
-from ffct.cli import add_robot_arguments, command, robot_from_args
+from ffct.cli import command
+from ffct.commands._args import add_robot_arguments, robot_from_args
 
 
 def _configure_info(p: argparse.ArgumentParser) -> None:
@@ -15,11 +15,13 @@ def _configure_info(p: argparse.ArgumentParser) -> None:
 
 @command("info", "print a summary of robots (base, sizes, masses, arms)", _configure_info)
 def _info(args: argparse.Namespace) -> int:
+    from ffct import catalog
+
     targets = list(args.robot)
     if args.all or not targets:
         targets = list(catalog.names()) + [t for t in targets if t not in catalog.CATALOG]
-    for i, name in enumerate(targets):
-        robot = robot_from_args(name, args)
+    robots = [robot_from_args(name, args) for name in targets]  # every name checked first
+    for i, robot in enumerate(robots):
         if i:
             print()
         print(robot.summary())

@@ -3,27 +3,31 @@
 from __future__ import annotations
 
 import argparse
-import sys
 import time
+from pathlib import Path
 from typing import Any
 
 from ffct.cli import command
+from ffct.commands._args import add_out_argument, arguments_record, jobs
+from ffct.commands._output import RunOutput, StepProgress
+from ffct.commands.bench import DEFAULT_RESULTS
 from ffct.errors import ExecutorError
 
 
 def _configure(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--out", default="reproduction", metavar="DIR",
-                   help="output directory for report.md, figures and tables "
-                        "(default: reproduction)")
     p.add_argument("--fast", action="store_true",
                    help="reduced mode: 13-point sweeps, coarse grids, few samples (seconds)")
-    p.add_argument("--jobs", type=int, default=1, metavar="N",
-                   help="local worker processes for sweeps (default 1; 0 for every core)")
+    p.add_argument("--jobs", type=jobs, default=1, metavar="N",
+                   help="local worker processes for sweeps (Dask workers with --dask local)")
     p.add_argument("--dask", default=None, metavar="ADDRESS",
                    help="run sweeps on a Dask cluster: a scheduler address, or 'local' for a "
                         "LocalCluster with --jobs workers (needs the dask extra)")
     p.add_argument("--section", action="append", default=None, metavar="KEY",
                    help="build only this section (repeatable); see ffct.report")
+    p.add_argument("--bench-results", type=Path, default=Path(DEFAULT_RESULTS), metavar="DIR",
+                   help="folder of the 'ffct bench --out DIR' results that the benchmark "
+                        "section shows (the report says how to make them if absent)")
+    add_out_argument(p, "reproduction", "report.md, its figures and CSV tables")
 
 
 def _dask_client(address: str, jobs: int) -> tuple[Any, Any]:
@@ -43,25 +47,29 @@ def _dask_client(address: str, jobs: int) -> tuple[Any, Any]:
 def _reproduce(args: argparse.Namespace) -> int:
     from ffct.report import generate_report
 
-    def log(msg: str) -> None:
-        print(msg, file=sys.stderr, flush=True)
-
     t0 = time.perf_counter()
     client = cluster = None
     executor: object = args.jobs
     if args.dask:
         client, cluster = _dask_client(args.dask, args.jobs)
         executor = client
+    progress = StepProgress("reproduce", args.quiet)
     try:
-        result = generate_report(args.out, fast=args.fast, executor=executor, log=log,
-                                 only=args.section)
+        with RunOutput(args.out, "reproduce", arguments_record(args)) as run:
+            def log(message: str) -> None:
+                progress(message.replace(str(run.dir), str(args.out)))
+
+            result = generate_report(run.dir, fast=args.fast, executor=executor, log=log,
+                                     only=args.section, bench_results=args.bench_results,
+                                     command=args.explicit_command)
     finally:
+        progress.close()
         if client is not None:
             client.close()
         if cluster is not None:
             cluster.close()
     held = sum(c.verdict.startswith(("holds", "matches")) for c in result.claims)
-    print(f"{result.path}: {len(result.sections)} sections, {len(result.files)} figures and "
-          f"tables, {held} of {len(result.claims)} claims hold or match "
+    print(f"{run.final(result.path)}: {len(result.sections)} sections, {len(result.files)} "
+          f"figures and tables, {held} of {len(result.claims)} claims hold or match "
           f"({time.perf_counter() - t0:.1f} s)")
     return 0

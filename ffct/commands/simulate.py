@@ -4,10 +4,20 @@ from __future__ import annotations
 
 import argparse
 import json
-from dataclasses import asdict, replace
-from pathlib import Path
+from collections.abc import Callable
+from typing import Any
 
-from ffct.cli import command
+from ffct.cli import UsageError, command
+from ffct.commands._args import (
+    add_out_argument,
+    add_robot_arguments,
+    arguments_record,
+    finite_float,
+    non_negative_int,
+    positive_float,
+    robot_from_args,
+)
+from ffct.commands._output import RunOutput, progress_bar
 
 
 def _configure(p: argparse.ArgumentParser) -> None:
@@ -15,24 +25,27 @@ def _configure(p: argparse.ArgumentParser) -> None:
     from ffct.simulation.scenarios import SCENARIOS, _load_optional
 
     _load_optional()
-    p.add_argument("--robot", default="planar-two-arm", help="catalog robot "
-                   "(planar-two-arm or spacecraft-dual-7dof)")
-    p.add_argument("--scenario", default="endpoint", help=f"one of: {', '.join(SCENARIOS)}")
+    add_robot_arguments(p, flag="--robot", default="planar-two-arm")
+    p.add_argument("--scenario", default="endpoint", choices=list(SCENARIOS),
+                   help="endpoint: one endpoint holds, the other circles (Figs. 5-7); "
+                        "cooperative: both arms carry an object (Figs. 8-10)")
     p.add_argument("--controller", default="both",
                    help="full | simplified | both (full and simplified, plus the 1%% mass "
                    "error comparison) | any controller name")
-    p.add_argument("--duration", type=float, default=10.0, help="simulated time [s]")
-    p.add_argument("--out", default="simulation", help="output directory")
+    p.add_argument("--duration", type=positive_float, default=10.0, help="simulated time [s]")
     p.add_argument("--imperfections", default="none",
                    help=f"comma-separated presets: {', '.join(PRESETS)}")
-    p.add_argument("--mass-error", type=float, default=None,
+    p.add_argument("--mass-error", type=finite_float, default=None,
                    help="relative error of the controller's masses (e.g. 0.01)")
-    p.add_argument("--physics-rate", type=float, default=1000.0, help="[Hz]")
-    p.add_argument("--control-rate", type=float, default=60.0, help="[Hz]")
-    p.add_argument("--integrator", default="rk4", choices=["rk4", "euler"])
-    p.add_argument("--seed", type=int, default=0, help="sensor noise and grid seed")
+    p.add_argument("--physics-rate", type=positive_float, default=1000.0, help="[Hz]")
+    p.add_argument("--control-rate", type=positive_float, default=60.0, help="[Hz]")
+    p.add_argument("--integrator", default="rk4", choices=["rk4", "euler"],
+                   help="rk4: Runge-Kutta-Munthe-Kaas of order 4 on the configuration "
+                        "manifold; euler: semi-implicit Euler")
+    p.add_argument("--seed", type=non_negative_int, default=0,
+                   help="seed of the sensor noise and the vision grid")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_out_argument(p, "simulation", "the logs (.npz, .csv), metrics.json and figures")
 
 
 def _metrics_table(results: dict) -> str:
@@ -46,51 +59,90 @@ def _metrics_table(results: dict) -> str:
     return "\n".join(lines)
 
 
+def _bars(args: argparse.Namespace) -> Callable[[str], Any]:
+    """A progress callback of the simulated time [s] for each run, with its own bar."""
+    def start(label: str) -> Any:
+        bar = progress_bar(args.duration, label, args.quiet, unit="s")
+
+        def update(t: float) -> None:
+            bar.update(max(0.0, t - bar.n))
+            if t >= args.duration - 1.5 / args.control_rate:
+                bar.close()
+        return update
+    return start
+
+
+def _scenario_robot(args: argparse.Namespace) -> object:
+    """The catalog name as given when nothing about the robot changes, else the Robot."""
+    from ffct import catalog
+
+    robot = robot_from_args(args.robot, args)
+    plain = args.robot in catalog.CATALOG and not args.lock and not args.endpoint
+    return args.robot if plain else robot
+
+
 @command("simulate", "simulate the paper's experiments (endpoint, cooperative) in closed loop",
          _configure)
 def _simulate(args: argparse.Namespace) -> int:
+    from dataclasses import asdict, replace
+
+    from ffct.controllers import CONTROLLERS
     from ffct.simulation import plots
     from ffct.simulation.imperfections import combine
     from ffct.simulation.scenarios import compare_model_errors, run_scenario
     from ffct.simulation.simulator import SimulationSettings
 
+    # every argument checked before the first step is simulated
+    controllers = [*CONTROLLERS, "full-structured", "both"]
+    if args.controller not in controllers:
+        raise UsageError(f"--controller: unknown controller '{args.controller}'; choose "
+                         f"from {', '.join(controllers)}")
     imp = combine(args.imperfections)
     if args.mass_error is not None:
         imp = replace(imp, mass_error=args.mass_error)
     imp = replace(imp, seed=args.seed)
     settings = SimulationSettings(args.duration, args.physics_rate, args.control_rate,
                                   args.integrator)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    progress = not args.quiet
+    robot = _scenario_robot(args)
+    bar = _bars(args)
     results = {}
     comparison = None
     if args.controller == "both":
         for name in ("full", "simplified"):
-            results[name] = run_scenario(args.scenario, args.robot, name, args.duration, imp,
-                                         settings, progress=progress)
+            results[name] = run_scenario(args.scenario, robot, name, args.duration, imp,
+                                         settings, progress=bar(name))
         if not imp.any:  # the paper's claim needs the exact models as the reference
-            comparison = compare_model_errors(args.scenario, args.robot, args.duration,
-                                              settings=settings, progress=progress,
+            comparison = compare_model_errors(args.scenario, robot, args.duration,
+                                              settings=settings,
+                                              progress=bar("full, +1% mass error"),
                                               runs=dict(results))
             results["full, +1% mass error"] = comparison.runs["full-mass-error"]
     else:
-        results[args.controller] = run_scenario(args.scenario, args.robot, args.controller,
-                                                args.duration, imp, settings, progress=progress)
-    summary = {}
-    for name, res in results.items():
-        stem = name.replace(", ", "_").replace(" ", "_").replace("%", "pct").replace("+", "")
-        res.log.save_npz(out / f"log_{stem}.npz")
-        res.log.save_csv(out / f"log_{stem}.csv")
-        summary[name] = {"metrics": asdict(res.metrics), "imperfections": imp.describe()}
-        if not args.no_plots:
-            plots.plot_tracking(res.log, out / f"tracking_{stem}.png")
-            robot = res.setup.plant.robot
-            plots.plot_snapshots(res.log, robot, out / f"snapshots_{stem}.png")
-    if not args.no_plots and {"full", "simplified"} <= set(results):
-        plots.plot_error_comparison({"full-order": results["full"].log,
-                                     "simplified": results["simplified"].log},
-                                    out / "errors_full_vs_simplified.png")
+        results[args.controller] = run_scenario(args.scenario, robot, args.controller,
+                                                args.duration, imp, settings,
+                                                progress=bar(args.controller))
+    record = arguments_record(args)
+    summary: dict[str, object] = {"arguments": record, "seed": args.seed}
+    with RunOutput(args.out, "simulate", record) as run:
+        for name, res in results.items():
+            stem = name.replace(", ", "_").replace(" ", "_").replace("%", "pct").replace("+", "")
+            res.log.save_npz(run.dir / f"log_{stem}.npz")
+            res.log.save_csv(run.dir / f"log_{stem}.csv")
+            summary[name] = {"metrics": asdict(res.metrics), "imperfections": imp.describe()}
+            if not args.no_plots:
+                plots.plot_tracking(res.log, run.dir / f"tracking_{stem}.png")
+                plots.plot_snapshots(res.log, res.setup.plant.robot,
+                                     run.dir / f"snapshots_{stem}.png")
+        if not args.no_plots and {"full", "simplified"} <= set(results):
+            plots.plot_error_comparison({"full-order": results["full"].log,
+                                         "simplified": results["simplified"].log},
+                                        run.dir / "errors_full_vs_simplified.png")
+        if comparison is not None:
+            summary["claim"] = {k: getattr(comparison, k) for k in (
+                "full_error", "simplified_error", "simplification_effect",
+                "mass_error_effect", "mass_error", "holds")}
+        (run.dir / "metrics.json").write_text(json.dumps(summary, indent=2, default=str)
+                                              + "\n", encoding="utf-8")
     print(_metrics_table(results))
     first = next(iter(results.values()))
     print(f"real-time factor {first.metrics.real_time_factor:.1f}x "
@@ -106,11 +158,6 @@ def _simulate(args: argparse.Namespace) -> int:
               f"  simplified vs full-order            {1e3 * c.simplification_effect:.4f} mm\n"
               f"  full-order with +1% masses vs exact {1e3 * c.mass_error_effect:.4f} mm\n"
               f"  => simplification < 1% mass error: {verdict}")
-        summary["claim"] = {k: getattr(c, k) for k in ("full_error", "simplified_error",
-                                                      "simplification_effect",
-                                                      "mass_error_effect", "mass_error",
-                                                      "holds")}
-    (out / "metrics.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
-    print(f"wrote {out}/ (logs .npz and .csv, metrics.json"
+    print(f"wrote {args.out}/ (logs .npz and .csv, metrics.json"
           f"{', figures .png' if not args.no_plots else ''})")
     return 0

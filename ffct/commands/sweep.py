@@ -3,78 +3,132 @@
 from __future__ import annotations
 
 import argparse
-import sys
-from pathlib import Path
 
-import numpy as np
+from ffct.cli import UsageError, command
+from ffct.commands._args import (
+    add_out_argument,
+    add_robot_arguments,
+    arguments_record,
+    configuration_from_args,
+    describe_configuration,
+    jobs,
+    positive_float,
+    positive_int,
+    robot_from_args,
+)
+from ffct.commands._output import RunOutput, progress_bar
 
-from ffct.cli import add_robot_arguments, command, robot_from_args
-from ffct.errors import AnalysisError
+PARAMETERS = ("body", "body-mass", "body-inertia", "payload", "arms")
+KINDS = ("xy", "xytheta", "position", "orientation", "pose")
 
 
 def _configure(p: argparse.ArgumentParser) -> None:
-    from ffct.analysis.sweeps import PARAMETERS
     from ffct.controllers import CONTROLLERS
 
     add_robot_arguments(p)
-    p.add_argument("--parameter", default="body", choices=list(PARAMETERS),
-                   help="mass group to scale (default: body mass and inertia)")
-    p.add_argument("--points", type=int, default=61, help="log-spaced factors (default 61)")
-    p.add_argument("--low", type=float, default=1e-3, help="smallest factor (default 1e-3)")
-    p.add_argument("--high", type=float, default=1e3, help="largest factor (default 1e3)")
-    p.add_argument("--kind", default=None,
-                   help="endpoint task kind: xy, xytheta, position, orientation, pose "
-                        "(default: xy for planar robots, else position)")
+    p.add_argument("--parameter", default="body", choices=PARAMETERS,
+                   help="mass group to scale: body = body mass and inertia")
+    p.add_argument("--points", type=positive_int, default=61,
+                   help="log-spaced factors (at least 2)")
+    p.add_argument("--low", type=positive_float, default=1e-3, help="smallest factor")
+    p.add_argument("--high", type=positive_float, default=1e3, help="largest factor")
+    p.add_argument("--kind", default=None, choices=KINDS,
+                   help="endpoint task kind (default: xy for planar robots, else position)")
     p.add_argument("--controller", default="simplified",
-                   choices=[*CONTROLLERS, "full-structured"], help="default: simplified")
+                   choices=[*CONTROLLERS, "full-structured"], help="controller analysed")
+    config = p.add_mutually_exclusive_group()
+    config.add_argument("--q", default=None, metavar="Q1,Q2,...",
+                        help="configuration vector (nq numbers; a free-flyer's body is x, "
+                             "y, z, qx, qy, qz, qw) (default: the catalog's ready "
+                             "configuration, else neutral)")
+    config.add_argument("--angles", default=None, metavar="JOINT=DEG,...",
+                        help="joint angles in degrees, the other joints at the ready "
+                             "configuration (default: none changed)")
     p.add_argument("--payload", action="append", default=[], metavar="FRAME=KG",
                    help="attach a point-mass payload, repeatable (needed for --parameter "
-                        "payload)")
-    p.add_argument("--jobs", type=int, default=1, metavar="N",
-                   help="local worker processes (default 1; 0 for every core)")
-    p.add_argument("--out", default="sweep", metavar="DIR",
-                   help="output directory for the CSV and the plots (default: sweep)")
+                   "payload)")
+    p.add_argument("--jobs", type=jobs, default=1, metavar="N", help="local worker processes")
+    add_out_argument(p, "sweep", "the CSV and the plots")
+
+
+def _payloads(robot: object, specs: list[str]) -> object:
+    import math
+
+    for i, spec in enumerate(specs):
+        frame, _, mass = spec.partition("=")
+        try:
+            kg = float(mass)
+        except ValueError:
+            kg = math.nan
+        if not frame or not (math.isfinite(kg) and kg > 0):
+            raise UsageError(f"--payload expects FRAME=KG with a mass > 0, got {spec!r}")
+        robot = robot.with_payload(frame, kg, name=f"payload{i}")  # type: ignore[attr-defined]
+    return robot
 
 
 @command("sweep", "T (Eq. 14) of a robot's endpoint tasks over a mass factor: CSV and plots",
          _configure)
 def _sweep(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from ffct.analysis.plots import plot_sweep
     from ffct.analysis.sweeps import OpenLoopSetup, default_factors, mass_sweep
+    from ffct.errors import SingularConfigurationError
     from ffct.tasks import endpoint_tasks
 
-    robot = robot_from_args(args.robot, args)
-    for i, spec in enumerate(args.payload):
-        frame, _, mass = spec.partition("=")
-        try:
-            robot = robot.with_payload(frame, float(mass), name=f"payload{i}")
-        except ValueError:
-            raise AnalysisError(f"--payload expects FRAME=KG, got {spec!r}") from None
-    setup = OpenLoopSetup(robot, tuple(endpoint_tasks(robot, args.kind)),
+    if args.points < 2:
+        raise UsageError(f"--points must be >= 2, got {args.points}")
+    if not args.low < args.high:
+        raise UsageError(f"--low must be below --high, got {args.low:g} and {args.high:g}")
+    robot = _payloads(robot_from_args(args.robot, args), args.payload)
+    q = configuration_from_args(robot, args.q, args.angles)
+    setup = OpenLoopSetup(robot, tuple(endpoint_tasks(robot, args.kind)), q,
                           controller=args.controller)
+    where = describe_configuration(robot, q)
+    try:
+        setup.error()  # the nominal masses: a singular configuration fails here, at once
+    except SingularConfigurationError as exc:
+        raise UsageError(f"the configuration {where} is singular for the {args.controller} "
+                         f"controller (condition number {exc.condition_number:.3g} > "
+                         f"{exc.limit:.3g}); choose another with --q or --angles (nothing "
+                         "written)") from None
     factors = default_factors(args.points, args.low, args.high)
+    bar = progress_bar(0, f"{args.parameter} sweep", args.quiet, unit="chunk")
 
     def progress(done: int, total: int) -> None:
-        print(f"\r{args.parameter} sweep: {done}/{total} chunks", end="", file=sys.stderr,
-              flush=True)
+        bar.total = total
+        bar.update(done - bar.n)
 
-    res = mass_sweep(setup, args.parameter, factors, executor=args.jobs, progress=progress,
-                     description=f"ffct sweep {args.robot} --parameter {args.parameter}")
-    print(file=sys.stderr)
-    out = Path(args.out)
-    csv = res.to_csv(out / f"{robot.name}_{args.parameter}.csv")
-    print(f"{robot.name}: {args.controller} controller, {args.parameter} factor "
-          f"{factors[0]:g}..{factors[-1]:g} ({len(res)} points) -> {csv}")
-    for frame in dict.fromkeys(lbl.split(".")[0] for lbl in res.labels):
-        block = res.select(frame)
-        png = plot_sweep(block, out / f"{robot.name}_{args.parameter}_{frame}.png",
-                         title=f"{robot.name}: T of {frame} vs {args.parameter} factor")
-        dev = block.max_deviation
-        k = block.nominal_point()
-        within = block.within(0.03)
-        span = "nowhere" if within is None else f"{within[0]:.3g}..{within[1]:.3g}"
-        print(f"  {frame}: max|T-I| nominal {dev[k]:.3e}, at {factors[0]:g} {dev[0]:.3e}, "
-              f"at {factors[-1]:g} {dev[-1]:.3e}; <= 3% for factors {span}; "
-              f"nominal T = {np.array2string(block.T[k], precision=4)}".replace("\n", "")
-              + f" -> {png}")
+    try:
+        res = mass_sweep(setup, args.parameter, factors, executor=args.jobs,
+                         progress=progress, description=args.explicit_command)
+    finally:
+        bar.close()
+    bad = ~np.all(np.isfinite(res.T.reshape(len(res), -1)), axis=1)
+    if bad.any():
+        at = ", ".join(f"{f:.3g}" for f in res.factors[bad][:5])
+        raise UsageError(f"T is not finite at {int(bad.sum())} of {len(res)} points ("
+                         f"{args.parameter} factor {at}{', ...' if bad.sum() > 5 else ''}): "
+                         f"the configuration {where} is singular there; choose another "
+                         "with --q or --angles (nothing written)")
+    record = arguments_record(args)
+    with RunOutput(args.out, "sweep", record) as run:
+        csv = res.to_csv(run.dir / f"{robot.name}_{args.parameter}.csv")
+        lines = [f"{robot.name}: {args.controller} controller at {where}, {args.parameter} "
+                 f"factor {factors[0]:g}..{factors[-1]:g} ({len(res)} points) -> "
+                 f"{run.final(csv)}"]
+        for frame in dict.fromkeys(lbl.split(".")[0] for lbl in res.labels):
+            block = res.select(frame)
+            png = plot_sweep(block, run.dir / f"{robot.name}_{args.parameter}_{frame}.png",
+                             title=f"{robot.name}: T of {frame} vs {args.parameter} factor")
+            dev = block.max_deviation
+            k = block.nominal_point()
+            within = block.within(0.03)
+            span = "nowhere" if within is None else f"{within[0]:.3g}..{within[1]:.3g}"
+            lines.append(f"  {frame}: max|T-I| nominal {dev[k]:.3e}, at {factors[0]:g} "
+                         f"{dev[0]:.3e}, at {factors[-1]:g} {dev[-1]:.3e}; <= 3% for factors "
+                         f"{span}; nominal T = "
+                         + np.array2string(block.T[k], precision=4).replace("\n", "")
+                         + f" -> {run.final(png)}")
+    print("\n".join(lines))
     return 0
