@@ -208,3 +208,34 @@ def test_base_is_for_urdf_paths_only(capsys):
 def test_lock_names_a_joint_of_the_robot(capsys):
     err = fails(capsys, ["info", "spacecraft-7dof", "--lock", "elbow"])
     assert "joint 'elbow' not found in robot 'spacecraft_7dof'; joints are: 'arm_joint1'" in err
+
+
+def test_values_that_are_not_numbers(tmp_path, capsys, no_simulation):
+    out = ["--out", str(tmp_path / "o")]
+    assert "argument --duration: expected a number, got 'ten'" in fails(
+        capsys, [*SIMULATE, "--duration", "ten", *out])
+    assert "argument --mass-error: must be finite, got inf" in fails(
+        capsys, [*SIMULATE, "--mass-error", "inf", *out])
+    assert "argument --mass-error: expected a number, got 'x'" in fails(
+        capsys, [*SIMULATE, "--mass-error", "x", *out])
+    assert "--q expects numbers separated by commas, got '0,a'" in fails(
+        capsys, ["sweep", "planar-two-arm", "--q", "0,a", *out])
+    assert "--q expects finite numbers separated by commas, got '0,nan'" in fails(
+        capsys, ["sweep", "planar-two-arm", "--q", "0,nan", *out])
+    assert "--angles expects JOINT=DEGREES pairs separated by commas, got ','" in fails(
+        capsys, ["sweep", "planar-two-arm", "--angles", ",", *out])
+    assert not (tmp_path / "o").exists()
+
+
+def test_out_below_a_file(tmp_path, capsys, no_simulation):
+    (tmp_path / "f").write_text("")
+    err = fails(capsys, [*SIMULATE, "--out", str(tmp_path / "f" / "sub")])
+    assert f"argument --out: '{tmp_path / 'f' / 'sub'}' cannot be created: " \
+           f"'{tmp_path / 'f'}' is a file" in err
+
+
+def test_endpoints_all_named_or_none(capsys):
+    err = fails(capsys, ["info", "spacecraft-dual-7dof", "--endpoint", "left=left_tool",
+                         "--endpoint", "right_tool"])
+    assert "--endpoint: name every arm (ARM=FRAME) or none, got ['left=left_tool', " \
+           "'right_tool']" in err

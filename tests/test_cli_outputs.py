@@ -172,3 +172,18 @@ def test_step_progress_follows_the_numbered_messages(monkeypatch):
     assert progress.bar.total == 4 and progress.bar.n == 2
     progress.close()
     assert "Nominal T" in terminal.getvalue()
+
+
+def test_a_failed_first_run_leaves_no_folder(tmp_path, capsys):
+    out = tmp_path / "report"
+    assert main(["reproduce", "--fast", "--section", "no-such-section", "--quiet", "--out",
+                 str(out)]) == 2
+    assert "unknown report sections ['no-such-section']" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_endpoint_replaces_a_catalog_robots_endpoints(capsys):
+    assert main(["info", "spacecraft-7dof", "--endpoint", "wrist=arm_link6"]) == 0
+    out = capsys.readouterr().out
+    assert "  wrist: 6 DoF, 23.0000 kg, endpoint 'arm_link6', v[6:12]" in out
+    assert "  ready endpoint wrist: (+1.5571, -0.0000, +0.0000) m" in out  # ready angles kept

@@ -224,17 +224,15 @@ def parse_angles(text: str, what: str) -> dict[str, float]:
 
 
 def configuration_from_args(robot: Robot, q: str | None, angles: str | None) -> np.ndarray:
-    """The configuration of ``--q`` (a full vector) or ``--angles`` (from the ready one).
+    """The configuration of ``--q`` (a full vector) or else ``--angles`` (from the ready one).
 
     Raises:
-        UsageError: Both given, or malformed values.
+        UsageError: Malformed values.
         ConfigurationError, JointNotFoundError: A vector of the wrong size or with a
             non-unit body orientation; an unknown joint.
     """
     from ffct.catalog import ready_configuration
 
-    if q is not None and angles is not None:
-        raise UsageError("give the configuration with --q or with --angles, not both")
     if q is not None:
         return robot.check_q(parse_vector(q, "--q"), "--q")
     ready = ready_configuration(robot)

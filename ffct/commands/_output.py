@@ -60,8 +60,10 @@ class RunOutput:
         self.record = dict(record)
         self.dir = self.out
         self.files: tuple[str, ...] = ()
+        self._created = False
 
     def __enter__(self) -> RunOutput:
+        self._created = not self.out.exists()
         self.out.mkdir(parents=True, exist_ok=True)
         _remove_abandoned_staging(self.out, self.command)
         self.dir = Path(tempfile.mkdtemp(prefix=f"{_STAGING}{self.command}-{os.getpid()}-",
@@ -75,6 +77,9 @@ class RunOutput:
                 self.commit()
         finally:
             shutil.rmtree(self.dir, ignore_errors=True)
+            if self._created and not self.files:
+                with contextlib.suppress(OSError):
+                    self.out.rmdir()  # a failed first run leaves no empty folder behind
 
     def final(self, staged: Path) -> Path:
         """Where a staged file ends up."""

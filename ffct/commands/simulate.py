@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 from collections.abc import Callable
 from typing import Any
@@ -22,11 +23,9 @@ from ffct.commands._output import RunOutput, progress_bar
 
 def _configure(p: argparse.ArgumentParser) -> None:
     from ffct.simulation.imperfections import PRESETS
-    from ffct.simulation.scenarios import SCENARIOS, _load_optional
 
-    _load_optional()
     add_robot_arguments(p, flag="--robot", default="planar-two-arm")
-    p.add_argument("--scenario", default="endpoint", choices=list(SCENARIOS),
+    p.add_argument("--scenario", default="endpoint", choices=_scenario_names(),
                    help="endpoint: one endpoint holds, the other circles (Figs. 5-7); "
                         "cooperative: both arms carry an object (Figs. 8-10)")
     p.add_argument("--controller", default="both",
@@ -46,6 +45,15 @@ def _configure(p: argparse.ArgumentParser) -> None:
                    help="seed of the sensor noise and the vision grid")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     add_out_argument(p, "simulation", "the logs (.npz, .csv), metrics.json and figures")
+
+
+def _scenario_names() -> list[str]:
+    from ffct.errors import FfctError
+    from ffct.simulation import scenarios
+
+    with contextlib.suppress(FfctError):  # looking one up registers those loaded on demand
+        scenarios.scenario("cooperative")
+    return list(scenarios.SCENARIOS)
 
 
 def _metrics_table(results: dict) -> str:
