@@ -18,21 +18,20 @@ from ffct.commands._args import (
 )
 from ffct.commands._output import RunOutput, progress_bar
 
-PARAMETERS = ("body", "body-mass", "body-inertia", "payload", "arms")
-KINDS = ("xy", "xytheta", "position", "orientation", "pose")
-
 
 def _configure(p: argparse.ArgumentParser) -> None:
+    from ffct.analysis.sweeps import PARAMETERS
     from ffct.controllers import CONTROLLERS
+    from ffct.tasks import TASK_ROWS
 
     add_robot_arguments(p)
-    p.add_argument("--parameter", default="body", choices=PARAMETERS,
+    p.add_argument("--parameter", default="body", choices=list(PARAMETERS),
                    help="mass group to scale: body = body mass and inertia")
     p.add_argument("--points", type=positive_int, default=61,
                    help="log-spaced factors (at least 2)")
     p.add_argument("--low", type=positive_float, default=1e-3, help="smallest factor")
     p.add_argument("--high", type=positive_float, default=1e3, help="largest factor")
-    p.add_argument("--kind", default=None, choices=KINDS,
+    p.add_argument("--kind", default=None, choices=list(TASK_ROWS),
                    help="endpoint task kind (default: xy for planar robots, else position)")
     p.add_argument("--controller", default="simplified",
                    choices=[*CONTROLLERS, "full-structured"], help="controller analysed")
