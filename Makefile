@@ -5,7 +5,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.ffct-installed
-EXTRAS ?= test,plot,dev,dask,mujoco,peers
+EXTRAS ?= test,dev
 OUT    ?= reproduction
 # The editable install maps module names to files when it is made, so adding or
 # removing a module needs a reinstall: the stamp depends on the list of modules.
@@ -13,7 +13,7 @@ MODULES := $(VENV)/.ffct-modules
 _ := $(shell mkdir -p $(VENV) && find ffct -name '*.py' | LC_ALL=C sort > $(MODULES).new \
        && (cmp -s $(MODULES).new $(MODULES) || mv $(MODULES).new $(MODULES)); rm -f $(MODULES).new)
 
-.PHONY: run test lint bench clean venv
+.PHONY: run test lint bench clean venv wheel-test
 
 $(STAMP): pyproject.toml CMakeLists.txt $(wildcard urdf/*.urdf) $(MODULES)
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -23,15 +23,20 @@ $(STAMP): pyproject.toml CMakeLists.txt $(wildcard urdf/*.urdf) $(MODULES)
 
 venv: $(STAMP)
 
+# the report shows the benchmark results committed in benchmarks/results (make bench)
 run: $(STAMP)
-	$(BIN)/ffct reproduce --out $(OUT)
+	$(BIN)/ffct reproduce --out $(OUT) --bench-results benchmarks/results
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
 
 # one BLAS thread: the baselines' numpy solves must not spin a second thread on 2 cores
 bench: $(STAMP)
-	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/ffct bench
+	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/ffct bench --out benchmarks/results
+
+# the wheel, installed in a fresh virtual environment outside the checkout (.ci/wheel-test)
+wheel-test: $(STAMP)
+	PYTHON=$(BIN)/python bash .ci/wheel-test
 
 lint: $(STAMP)
 	$(BIN)/ruff check ffct tests benchmarks urdf

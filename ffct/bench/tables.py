@@ -101,6 +101,11 @@ def plot_scaling(rows: Sequence[SuiteRow], path: str | os.PathLike[str]) -> Path
     return out
 
 
-def results_dir() -> Path:
-    """Where ``ffct bench`` writes its results: ``benchmarks/results/`` of the checkout."""
-    return Path(__file__).resolve().parents[2] / "benchmarks" / "results"
+def results_dir(ctx: object = None) -> Path:
+    """Where the report reads ``ffct bench`` results.
+
+    ``ctx.bench_results`` (``ffct reproduce --bench-results DIR``), else the default
+    folder of ``ffct bench``: ``bench-results`` in the current directory.
+    """
+    folder = getattr(ctx, "bench_results", None)
+    return Path("bench-results") if folder is None else Path(folder)

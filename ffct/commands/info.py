@@ -1,31 +1,15 @@
 """``ffct info``: a readable summary of robots.
 
 Repairs made while reading a URDF (:class:`~ffct.errors.UrdfRepairWarning`) are
-printed to stderr, one ``ffct info: warning: ...`` line each.
+printed to stderr, one ``ffct: warning: ...`` line each (see :func:`ffct.cli.main`).
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
-import warnings
 
-from ffct import catalog
-from ffct.cli import add_robot_arguments, command, robot_from_args
-from ffct.errors import FfctWarning
-from ffct.robot import Robot
-
-
-def _load(name: str, args: argparse.Namespace) -> Robot:
-    with warnings.catch_warnings(record=True) as record:
-        warnings.simplefilter("always")
-        robot = robot_from_args(name, args)
-    for w in record:
-        if issubclass(w.category, FfctWarning):
-            print(f"ffct info: warning: {w.message}", file=sys.stderr)
-        else:
-            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
-    return robot
+from ffct.cli import command
+from ffct.commands._args import add_robot_arguments, robot_from_args
 
 
 def _configure_info(p: argparse.ArgumentParser) -> None:
@@ -35,11 +19,13 @@ def _configure_info(p: argparse.ArgumentParser) -> None:
 
 @command("info", "print a summary of robots (base, sizes, masses, arms)", _configure_info)
 def _info(args: argparse.Namespace) -> int:
+    from ffct import catalog
+
     targets = list(args.robot)
     if args.all or not targets:
         targets = list(catalog.names()) + [t for t in targets if t not in catalog.CATALOG]
-    for i, name in enumerate(targets):
-        robot = _load(name, args)
+    robots = [robot_from_args(name, args) for name in targets]  # every name checked first
+    for i, robot in enumerate(robots):
         if i:
             print()
         print(robot.summary())

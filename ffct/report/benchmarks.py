@@ -1,8 +1,9 @@
-"""Benchmark timings: the last full ``ffct bench`` run, and the paper's savings claim.
+"""Benchmark timings: the last ``ffct bench`` run, and the paper's savings claim.
 
 Timing is not repeated here (a report must be quick and a timing is a property of
-the machine): the section renders ``benchmarks/results/bench.json`` and its plot,
-and checks the paper's savings claim against the operation counts and the times.
+the machine): the section renders ``bench.json`` and its plot from the folder
+``ffct reproduce --bench-results DIR`` names, and checks the paper's savings claim
+against the operation counts and the times.
 """
 
 from __future__ import annotations
@@ -21,13 +22,15 @@ __all__ = ["build"]
 
 def build(ctx: ReportContext) -> SectionOutput:
     """The step times of every variant, and the n = 20 solve and step ratios."""
-    path = results_dir() / "bench.json"
+    folder = results_dir(ctx)
+    path = folder / "bench.json"
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
         rows = data["rows"]
     except (OSError, ValueError, KeyError):
-        return SectionOutput(f"No benchmark results at `{path}`: run `make bench` (or `ffct "
-                             "bench`) to measure them, then rebuild the report.")
+        return SectionOutput(f"No benchmark results at `{path}`: run `ffct bench --out "
+                             f"{folder}` (add `--quick` for a run of seconds), then "
+                             f"`ffct reproduce --bench-results {folder}`.")
     machine = data.get("machine", {})
     versions = ", ".join(f"{k} {v}" for k, v in machine.get("versions", {}).items())
     variants = [v.name for v in VARIANTS]
@@ -41,7 +44,7 @@ def build(ctx: ReportContext) -> SectionOutput:
         cells.append(fmt(r["floor_ratios"]["simplified"], 2))
         body.append(cells)
     files = []
-    plot = results_dir() / "bench_scaling.png"
+    plot = folder / "bench_scaling.png"
     if plot.is_file():
         target = ctx.path("bench_scaling.png")
         shutil.copyfile(plot, target)
@@ -50,7 +53,7 @@ def build(ctx: ReportContext) -> SectionOutput:
     counts = {row.case: row.paper_convention for row in opcount.paper_comparison()}
     full20 = counts["3D, two 7-DoF arms, full order"]
     simp20 = counts["3D, two 7-DoF arms, simplified, decoupled"]
-    text = [f"From `benchmarks/results/bench.json` (`{data.get('mode', 'full')}` run of `ffct "
+    text = [f"From `{path}` (`{data.get('mode', 'full')}` run of `ffct "
             f"bench` on {machine.get('date', '?')}, {machine.get('cpu', '?')}, "
             f"{machine.get('cores', '?')} cores, {versions}): median microseconds per control "
             "step and, in parentheses, the ratio to the simplified step measured in the same "

@@ -66,6 +66,9 @@ class ReportContext:
         results: Results shared between sections, by name.
         claims: Claims checked so far.
         section: Key of the section being built.
+        bench_results: Folder of the ``ffct bench`` results the benchmark section
+            renders (``None``: ``bench-results`` in the current directory).
+        command: The command line that built the report (for the reproducibility note).
     """
 
     out: Path
@@ -78,6 +81,8 @@ class ReportContext:
     results: dict[str, object] = field(default_factory=dict)
     claims: list[Claim] = field(default_factory=list)
     section: str = ""
+    bench_results: Path | None = None
+    command: str = ""
 
     def path(self, name: str) -> Path:
         """Path of an output file in the report directory (created as needed)."""

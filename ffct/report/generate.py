@@ -40,7 +40,9 @@ class ReportResult:
 def generate_report(out: str | Path, *, fast: bool = False, executor: object = None,
                     log: Callable[[str], None] = print,
                     only: Sequence[str] | None = None,
-                    sections: Sequence[Section] = SECTIONS) -> ReportResult:
+                    sections: Sequence[Section] = SECTIONS,
+                    bench_results: str | Path | None = None,
+                    command: str = "") -> ReportResult:
     """Build every section and write ``report.md`` with its figures into ``out``.
 
     Args:
@@ -51,6 +53,8 @@ def generate_report(out: str | Path, *, fast: bool = False, executor: object = N
         only: Build only these section keys (the deferred sections, the summary and
             the reproducibility note, still appear).
         sections: The sections, in report order (default :data:`SECTIONS`).
+        bench_results: Folder holding ``bench.json`` from ``ffct bench --out DIR``.
+        command: The command line to record in the report.
 
     Returns:
         The paths written and the claims checked.
@@ -72,7 +76,9 @@ def generate_report(out: str | Path, *, fast: bool = False, executor: object = N
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     ctx = ReportContext(out_dir, fast, as_executor(executor), log, points=13 if fast else 61,
-                        grid_step=45.0 if fast else 15.0, samples=12 if fast else 200)
+                        grid_step=45.0 if fast else 15.0, samples=12 if fast else 200,
+                        bench_results=None if bench_results is None else Path(bench_results),
+                        command=command)
     build_order = [s for s in ordered if not s.deferred] + [s for s in ordered if s.deferred]
     outputs: dict[str, SectionOutput] = {}
     seconds: dict[str, float] = {}

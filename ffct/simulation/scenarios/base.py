@@ -155,7 +155,7 @@ class Scenario:
     def run(self, robot: RobotSpec, controller: str = "full", duration: float = 10.0,
             imperfections: Imperfections | None = None,
             settings: SimulationSettings | None = None, pd: TaskSpacePD | None = None,
-            progress: bool = False) -> RunResult:
+            progress: bool | Callable[[float], None] = False) -> RunResult:
         """Build and simulate the scenario.
 
         Args:
@@ -165,7 +165,7 @@ class Scenario:
             imperfections: Imperfections (default none).
             settings: Timing (default the paper's: 1 kHz physics, 60 Hz control, RK4).
             pd: Feedback gains (default the paper's Kp = 100, Kv = 22).
-            progress: Show a progress bar.
+            progress: Show a progress bar (True), or a callback of the simulated time [s].
 
         Raises:
             ConfigurationError: A robot or controller the scenario does not take, bad
@@ -190,7 +190,7 @@ class Scenario:
     def compare_model_errors(self, robot: RobotSpec, duration: float = 10.0,
                              mass_error: float = 0.01,
                              settings: SimulationSettings | None = None,
-                             progress: bool = False,
+                             progress: bool | Callable[[float], None] = False,
                              runs: dict[str, RunResult] | None = None) -> ModelErrorComparison:
         """Run full-order, simplified and mass-perturbed full-order, and compare.
 
@@ -203,7 +203,7 @@ class Scenario:
             duration: Simulated time [s].
             mass_error: Relative error of the perturbed model's masses and inertias.
             settings: Timing.
-            progress: Show progress bars.
+            progress: Show progress bars (True), or a callback of the simulated time [s].
             runs: Already simulated exact runs ``{"full": ..., "simplified": ...}`` to
                 reuse.
         """

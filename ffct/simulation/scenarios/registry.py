@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from types import MappingProxyType
 
 from ffct.errors import ConfigurationError
@@ -39,7 +39,7 @@ def scenario(name: str) -> Scenario:
 def run_scenario(name: str, robot: RobotSpec = PAPER_ROBOT, controller: str = "full",
                  duration: float = 10.0, imperfections: Imperfections | None = None,
                  settings: SimulationSettings | None = None, pd: TaskSpacePD | None = None,
-                 progress: bool = False) -> RunResult:
+                 progress: bool | Callable[[float], None] = False) -> RunResult:
     """Build and run the scenario called ``name`` (see :meth:`Scenario.run`).
 
     Args:
@@ -52,7 +52,7 @@ def run_scenario(name: str, robot: RobotSpec = PAPER_ROBOT, controller: str = "f
         imperfections: Imperfections (default none).
         settings: Timing (default 1 kHz physics, 60 Hz control, RK4).
         pd: Feedback gains (default the paper's Kp = 100, Kv = 22).
-        progress: Show a progress bar.
+        progress: Show a progress bar (True), or a callback of the simulated time [s].
 
     Raises:
         ConfigurationError: Unknown scenario, robot or controller not supported by it,
@@ -65,7 +65,7 @@ def run_scenario(name: str, robot: RobotSpec = PAPER_ROBOT, controller: str = "f
 def compare_model_errors(name: str = "endpoint", robot: RobotSpec = PAPER_ROBOT,
                          duration: float = 10.0, mass_error: float = 0.01,
                          settings: SimulationSettings | None = None,
-                         progress: bool = False,
+                         progress: bool | Callable[[float], None] = False,
                          runs: dict[str, RunResult] | None = None) -> ModelErrorComparison:
     """The paper's claim on the scenario ``name`` (see :meth:`Scenario.compare_model_errors`).
 
