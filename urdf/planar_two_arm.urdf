@@ -20,8 +20,14 @@
     (positive definite, triangle inequality) for users who load the file in 3D.
   - Effort limits (20 N m) are not from the paper; they are generous for the lab's
     limited-angle torque motors and only used by limit-aware QP controllers.
+  - Visual elements (pictures only, no effect on the dynamics): the body is the
+    uniform square plate with the body's mass and inertia (side sqrt(6 izz / m) =
+    0.620 m), 0.12 m thick, under the arms' plane; each link is a cylinder from its
+    joint to the next joint (or endpoint).
 -->
 <robot name="planar_two_arm">
+  <material name="body_red"><color rgba="0.62 0.16 0.12 1"/></material>
+  <material name="arm_blue"><color rgba="0.16 0.36 0.78 1"/></material>
   <link name="body">
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -29,7 +35,9 @@
       <inertia ixx="3.2" ixy="0" ixz="0" iyy="3.2" iyz="0" izz="3.2"/>
     </inertial>
     <visual>
-      <geometry><cylinder radius="0.25" length="0.3"/></geometry>
+      <origin xyz="0 0 -0.08" rpy="0 0 0"/>
+      <geometry><box size="0.620 0.620 0.12"/></geometry>
+      <material name="body_red"/>
     </visual>
   </link>
 
@@ -50,6 +58,7 @@
     <visual>
       <origin xyz="0.1525 0 0" rpy="0 1.5707963 0"/>
       <geometry><cylinder radius="0.02" length="0.305"/></geometry>
+      <material name="arm_blue"/>
     </visual>
   </link>
   <joint name="left_elbow" type="revolute">
@@ -68,6 +77,7 @@
     <visual>
       <origin xyz="0.1475 0 0" rpy="0 1.5707963 0"/>
       <geometry><cylinder radius="0.015" length="0.295"/></geometry>
+      <material name="arm_blue"/>
     </visual>
   </link>
   <joint name="left_tip_joint" type="fixed">
@@ -94,6 +104,7 @@
     <visual>
       <origin xyz="0.1525 0 0" rpy="0 1.5707963 0"/>
       <geometry><cylinder radius="0.02" length="0.305"/></geometry>
+      <material name="arm_blue"/>
     </visual>
   </link>
   <joint name="right_elbow" type="revolute">
@@ -112,6 +123,7 @@
     <visual>
       <origin xyz="0.1475 0 0" rpy="0 1.5707963 0"/>
       <geometry><cylinder radius="0.015" length="0.295"/></geometry>
+      <material name="arm_blue"/>
     </visual>
   </link>
   <joint name="right_tip_joint" type="fixed">

@@ -33,6 +33,8 @@ def _configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="sensor noise and grid seed")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--animate", action="store_true", help="also write animation.html (offline "
+                   "3D, meshcat) and animation.gif of the simplified run (else the first)")
 
 
 def _metrics_table(results: dict) -> str:
@@ -91,6 +93,12 @@ def _simulate(args: argparse.Namespace) -> int:
         plots.plot_error_comparison({"full-order": results["full"].log,
                                      "simplified": results["simplified"].log},
                                     out / "errors_full_vs_simplified.png")
+    if args.animate:
+        from ffct.commands.animate import write_animation
+
+        shown = results.get("simplified") or next(iter(results.values()))
+        for name in ("animation.html", "animation.gif"):
+            write_animation(shown.log, out / name)
     print(_metrics_table(results))
     first = next(iter(results.values()))
     print(f"real-time factor {first.metrics.real_time_factor:.1f}x "
@@ -112,5 +120,6 @@ def _simulate(args: argparse.Namespace) -> int:
                                                       "holds")}
     (out / "metrics.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
     print(f"wrote {out}/ (logs .npz and .csv, metrics.json"
-          f"{', figures .png' if not args.no_plots else ''})")
+          f"{', figures .png' if not args.no_plots else ''}"
+          f"{', animation.html and .gif' if args.animate else ''})")
     return 0

@@ -1,0 +1,64 @@
+"""``ffct view``: a robot at a configuration, as a self-contained HTML page (meshcat)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import warnings
+
+from ffct.cli import add_robot_arguments, command, robot_from_args
+from ffct.errors import ConfigurationError
+
+
+def _configure(p: argparse.ArgumentParser) -> None:
+    add_robot_arguments(p)
+    p.add_argument("--q", nargs="+", default=None, metavar="VALUE",
+                   help="configuration: nq numbers, or JOINT=DEG pairs (the rest at the "
+                   "ready configuration)")
+    p.add_argument("--out", default="view.html", help="output HTML file (default view.html)")
+    p.add_argument("--stick", action="store_true", help="draw a stick figure")
+
+
+def parse_q(robot: object, values: list[str] | None) -> object:
+    """The configuration named on the command line (see ``--q``)."""
+    from ffct import catalog
+
+    ready = catalog.ready_configuration(robot)  # type: ignore[arg-type]
+    if not values:
+        return ready
+    if all("=" in v for v in values):
+        angles = {}
+        for v in values:
+            name, _, deg = v.partition("=")
+            try:
+                angles[name] = float(deg)
+            except ValueError:
+                raise ConfigurationError("--q", f"'{v}': the angle is not a number") from None
+        return robot.q_from_angles(angles, degrees=True, q0=ready)  # type: ignore[attr-defined]
+    if any("=" in v for v in values):
+        raise ConfigurationError("--q", "give either nq numbers or JOINT=DEG pairs, not both")
+    try:
+        q = [float(v) for v in values]
+    except ValueError:
+        raise ConfigurationError("--q", f"not numbers: {' '.join(values)}") from None
+    if not all(math.isfinite(x) for x in q):
+        raise ConfigurationError("--q", "entries must be finite")
+    return robot.check_q(q, "--q")  # type: ignore[attr-defined]
+
+
+@command("view", "show a robot at a configuration in a self-contained HTML page (meshcat)",
+         _configure)
+def _view(args: argparse.Namespace) -> int:
+    from ffct.viz import robot_geometry, view_html
+
+    robot = robot_from_args(args.robot, args)
+    q = parse_q(robot, args.q)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        geometry = robot_geometry(robot, stick=args.stick)
+    for w in caught:
+        print(f"warning: {w.message}")
+    out = view_html(geometry, args.out, q)
+    print(f"wrote {out} ({out.stat().st_size / 1e6:.2f} MB; open it in a browser, no server "
+          "needed)")
+    return 0

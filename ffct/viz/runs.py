@@ -1,0 +1,247 @@
+"""Pictures of robots and of simulated runs: the robot of a log, its paths, its frames.
+
+- :func:`log_robot`: the robot (and grasped object) a :class:`SimulationLog` was
+  recorded on, from its metadata (``robot``, ``scenario``), also for logs read back
+  from ``log_*.npz``.
+- :func:`frame_indices`: the log samples shown at a given frame rate.
+- :func:`view_html` / :func:`animation_html`: self-contained HTML files (meshcat).
+
+Colours are the same in every picture: body red, arms blue, object green; each
+monitored frame has its own colour, solid for the actual path and dotted for the
+commanded one; the body's path is dark red.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ffct.errors import ConfigurationError
+from ffct.robot import Robot
+from ffct.simulation.simulator import SimulationLog
+from ffct.viz.geometry import (
+    ARM_RGBA,
+    BODY_RGBA,
+    OBJECT_RGBA,
+    ObjectShape,
+    RobotGeometry,
+    robot_geometry,
+)
+
+__all__ = ["LogRobot", "animation_html", "frame_indices", "log_meta", "log_robot",
+           "monitor_rgba", "part_colors", "view_html"]
+
+#: Colours of the monitored frames' paths, in monitor order.
+MONITOR_RGBA = ((0.90, 0.45, 0.05, 1.0), (0.10, 0.60, 0.20, 1.0), (0.55, 0.20, 0.70, 1.0),
+                (0.05, 0.60, 0.70, 1.0))
+BODY_PATH_RGBA = (0.45, 0.05, 0.05, 1.0)
+
+
+def monitor_rgba(j: int) -> tuple[float, float, float, float]:
+    """Colour of the ``j``-th monitored frame."""
+    return MONITOR_RGBA[j % len(MONITOR_RGBA)]
+
+
+def log_meta(log: SimulationLog) -> dict[str, str]:
+    """``robot``, ``scenario`` and ``controller`` of a log.
+
+    They come from its metadata dict, or from the text that a log read back from
+    ``.npz`` carries.
+    """
+    meta = log.meta
+    out = {k: str(meta[k]) for k in ("robot", "scenario", "controller") if k in meta}
+    text = str(meta.get("text", ""))
+    for key in ("robot", "scenario", "controller"):
+        if key not in out:
+            found = re.search(rf"'{key}': '([^']*)'", text)
+            if found:
+                out[key] = found.group(1)
+    return out
+
+
+@dataclass(frozen=True)
+class LogRobot:
+    """The robot of a log, ready to draw.
+
+    Attributes:
+        geometry: The robot (``geometry.robot``, the model ``log.q`` lives on) and its
+            visual geometry (with the object's box in a cooperative run).
+        scenario: Scenario name, or "" if unknown.
+    """
+
+    geometry: RobotGeometry
+    scenario: str = ""
+
+    @property
+    def robot(self) -> Robot:
+        """The robot whose configurations the log holds."""
+        return self.geometry.robot
+
+
+def log_robot(log: SimulationLog, robot: str | Robot | None = None,
+              stick: bool = False) -> LogRobot:
+    """The robot a log was recorded on.
+
+    Args:
+        log: A log (in memory or read with :meth:`SimulationLog.load_npz`).
+        robot: Override: a catalog name or URDF path, or a robot (default: the log's
+            metadata). A cooperative run's robot is its assembly (robot + object),
+            rebuilt from the scenario.
+        stick: Draw a stick figure.
+
+    Raises:
+        ConfigurationError: The log names no robot and none was given, or the
+            robot's configuration size differs from the log's.
+    """
+    from ffct import catalog
+
+    meta = log_meta(log)
+    scenario = meta.get("scenario", "")
+    obj = None
+    if isinstance(robot, Robot):
+        rob = robot
+    else:
+        name = robot or meta.get("robot")
+        if not name:
+            raise ConfigurationError("robot", "the log does not say which robot it was "
+                                     "recorded on; name one (a catalog robot or a URDF path)")
+        if scenario == "cooperative":
+            from ffct.simulation.cooperative_scenario import cooperative_system
+
+            system = cooperative_system(str(name))
+            rob = system.assembly
+            obj = ObjectShape(system.object_frame, system.object.mass, system.object.com,
+                              system.object.inertia)
+        else:
+            rob = catalog.load(str(name))
+    nq = log.q.shape[1]
+    if rob.nq != nq:
+        raise ConfigurationError("robot", f"the log's configurations have {nq} entries but "
+                                 f"'{rob.name}' has nq = {rob.nq}; name the robot the log "
+                                 "was recorded on")
+    return LogRobot(robot_geometry(rob, obj, stick=stick), scenario)
+
+
+def frame_indices(t: np.ndarray, fps: float) -> tuple[np.ndarray, np.ndarray]:
+    """Log samples to show at ``fps`` frames per simulated second.
+
+    Returns:
+        ``(indices, times)``: the sample nearest to each uniformly spaced frame time,
+        and those frame times [s] (the first sample to the last).
+    """
+    if not fps > 0:
+        raise ConfigurationError("fps", f"must be positive, got {fps!r}")
+    t = np.asarray(t, dtype=float)
+    count = max(2, int(round((t[-1] - t[0]) * fps)) + 1)
+    times = np.linspace(t[0], t[-1], count)
+    idx = np.clip(np.searchsorted(t, times), 0, t.size - 1)
+    left = np.clip(idx - 1, 0, t.size - 1)
+    idx = np.where(np.abs(t[left] - times) <= np.abs(t[idx] - times), left, idx)
+    return idx, times
+
+
+def part_colors(geometry: RobotGeometry) -> dict[str, tuple[float, ...]]:
+    """The colours the body and the arms are drawn in (from the URDF's materials).
+
+    Returns:
+        ``{"body": rgba, "arms": rgba}``, the shared defaults where the geometry has
+        no colour of its own (meshes with textures).
+    """
+    robot, out = geometry.robot, {}
+    for g in geometry.visual.geometryObjects:
+        if g.name in geometry.object_names:
+            continue
+        part = "body" if g.parentJoint == robot.body_joint_id else "arms"
+        color = tuple(float(c) for c in g.meshColor)
+        if part not in out and not g.meshTexturePath and color != (0.0, 0.0, 0.0, 1.0):
+            out[part] = color
+    return {"body": out.get("body", BODY_RGBA), "arms": out.get("arms", ARM_RGBA)}
+
+
+def _legend(log: SimulationLog, lr: LogRobot) -> list[tuple[str, tuple[float, ...]]]:
+    colors = part_colors(lr.geometry)
+    items: list[tuple[str, tuple[float, ...]]] = [("body", colors["body"]),
+                                                  ("arms", colors["arms"])]
+    if lr.geometry.object_names:
+        items.append(("object", OBJECT_RGBA))
+    for j, label in enumerate(log.labels):
+        items.append((f"{label} (line: actual, dots: commanded)", monitor_rgba(j)))
+    items.append(("body path", BODY_PATH_RGBA))
+    return items
+
+
+def view_html(robot: Robot | RobotGeometry, path: str | Path, q: np.ndarray | None = None,
+              title: str = "") -> Path:
+    """Write an HTML page showing ``robot`` at ``q`` (default: its ready configuration).
+
+    Raises:
+        FfctError: meshcat is missing.
+    """
+    from ffct import catalog
+    from ffct.viz.html import scene_html
+
+    geometry = robot if isinstance(robot, RobotGeometry) else robot_geometry(robot)
+    rob = geometry.robot
+    q = catalog.ready_configuration(rob) if q is None else rob.check_q(q)
+    colors = part_colors(geometry)
+    legend = [("body", colors["body"]), ("arms", colors["arms"])]
+    page = scene_html(geometry, q, title=title or rob.name, legend=legend)
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(page, encoding="utf-8")
+    return out
+
+
+def animation_html(log: SimulationLog, path: str | Path, robot: str | Robot | None = None,
+                   speed: float = 1.0, fps: float = 30.0, title: str = "",
+                   stick: bool = False) -> Path:
+    """Write an HTML page that plays ``log`` offline (play/pause, scrubbing, speed).
+
+    The robot moves through the logged configurations; every monitored frame's
+    actual path is a line and its commanded path dots, with a sphere at the
+    current commanded point; the body's path is a dark red line; a cooperative
+    run's object is drawn as its box.
+
+    Args:
+        log: The run.
+        path: Output ``.html``.
+        robot: The robot, if the log's metadata does not name it.
+        speed: Playback speed (1: real time).
+        fps: Frames per simulated second.
+        title: Caption (default: scenario / robot / controller).
+        stick: Draw a stick figure.
+
+    Raises:
+        ConfigurationError: Bad ``fps`` or ``speed``, or a robot that does not match.
+        FfctError: meshcat is missing.
+    """
+    from ffct.viz.html import Marker, Track, scene_html
+
+    if not speed > 0:
+        raise ConfigurationError("speed", f"must be positive, got {speed!r}")
+    lr = log_robot(log, robot, stick=stick)
+    idx, times = frame_indices(log.t, fps)
+    tracks, markers = [], []
+    size = 0.015 if lr.robot.base == "planar" else 0.03
+    for j, label in enumerate(log.labels):
+        rgba = monitor_rgba(j)
+        ref = log.reference_position[:, j]
+        tracks.append(Track(f"{label} (actual)", log.position[:, j], rgba))
+        if np.any(np.all(np.isfinite(ref), axis=1)):
+            tracks.append(Track(f"{label} (commanded)", ref, rgba, dotted=True))
+            markers.append(Marker(f"target{j}", np.nan_to_num(ref[idx]), rgba, size))
+    tracks.append(Track("body path", log.body_position, BODY_PATH_RGBA))
+    meta = log_meta(log)
+    caption = title or " / ".join(meta[k] for k in ("scenario", "robot", "controller")
+                                  if k in meta)
+    if speed != 1.0:
+        caption += f" ({speed:g}x speed)"
+    page = scene_html(lr.geometry, log.q[idx], times, speed=speed, tracks=tracks,
+                      markers=markers, title=caption, legend=_legend(log, lr))
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(page, encoding="utf-8")
+    return out
