@@ -204,7 +204,7 @@ def _body_box(robot: Robot, minimum: float, height: float | None = None) -> pin.
                             pin.SE3(axes, inertia.lever), coal.Box(*edges), BODY_RGBA)
 
 
-def _package_dirs() -> list[str]:
+def package_dirs() -> list[str]:
     try:
         import example_robot_data  # noqa: F401  (the models ship with the package)
         from example_robot_data.robots_loader import getModelPath
@@ -259,7 +259,7 @@ def _root_joint(robot: Robot) -> pin.JointModel | None:
 def _read_visuals(robot: Robot, source: str, is_text: bool) -> pin.GeometryModel:
     """The URDF's visual geometry on a model built from the same URDF."""
     root = _root_joint(robot)
-    dirs = _package_dirs()
+    dirs = package_dirs()
     if not is_text:
         dirs.insert(0, str(Path(source).parent))
     if is_text:

@@ -6,7 +6,7 @@
   object as its box, and each monitored frame's commanded (dotted) and actual
   (solid, drawn as far as the current time) paths and the body's path.
 - 3D robots: a stick figure in perspective with the body's box and its frame
-  (x red, y green, z blue), the same paths in 3D.
+  (x red, y green, z cyan, labelled), the same paths in 3D.
 
 GIFs are written with Pillow (a matplotlib dependency); MP4 needs ``imageio-ffmpeg``
 (the ``viz`` extra), which ships an ffmpeg binary.
@@ -200,9 +200,11 @@ class _Scene:
         else:
             self.body = [a.plot([], [], [], "-", color=_BODY, lw=1.4,
                                 label="body" if n == 0 else None)[0] for n in range(12)]
-            self.frame = [a.plot([], [], [], "-", color=c, lw=1.6,
+            self.frame = [a.plot([], [], [], "-", color=c, lw=1.8,
                                  label="body frame x, y, z" if c == "r" else None)[0]
-                          for c in "rgb"]
+                          for c in ("#d62728", "#2ca02c", "#17becf")]
+            self.frame_labels = [a.text(0, 0, 0, n, fontsize=7, color=c) for n, c in
+                                 zip("xyz", ("#d62728", "#2ca02c", "#17becf"), strict=True)]
             self.object = ([a.plot([], [], [], "-", color=OBJECT_RGBA[:3], lw=1.6,
                                    label="object" if n == 0 else None)[0] for n in range(12)]
                            if "object" in first else None)
@@ -257,9 +259,10 @@ class _Scene:
         for line, (a, c) in zip(self.body, _EDGES, strict=True):  # type: ignore[arg-type]
             line.set_data_3d(*f["body_box"][[a, c]].T)  # type: ignore[index]
         body: pin.SE3 = f["body"]  # type: ignore[assignment]
-        for k, line in enumerate(self.frame):
+        for k, (line, text) in enumerate(zip(self.frame, self.frame_labels, strict=True)):
             tip = body.translation + self.axis_length * body.rotation[:, k]
             line.set_data_3d(*np.array([body.translation, tip]).T)
+            text.set_position_3d(tip)
         if self.object is not None:
             for line, (a, c) in zip(self.object, _EDGES, strict=True):  # type: ignore[arg-type]
                 line.set_data_3d(*f["object"][[a, c]].T)  # type: ignore[index]
