@@ -591,6 +591,7 @@ def plot_scaling(rows: Sequence[SuiteRow], path: str | os.PathLike[str]) -> Path
         ImportError: matplotlib is missing (extra ``plot``).
     """
     import matplotlib
+    import matplotlib.ticker
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -616,6 +617,17 @@ def plot_scaling(rows: Sequence[SuiteRow], path: str | os.PathLike[str]) -> Path
         ax.set_title(title)
         ax.set_xlabel("n = 6 + 7 k (k arms, pose tasks)")
         ax.grid(True, which="both", alpha=0.3)
+        # every measured n as a plain tick (log axes would print 2x10^1 and skip n = 13),
+        # thinned where log spacing would make the labels collide
+        ticks: list[float] = []
+        for n in ns:
+            if not ticks or np.log10(n / ticks[-1]) > 0.06:
+                ticks.append(float(n))
+        ax.xaxis.set_major_locator(matplotlib.ticker.FixedLocator(ticks))
+        ax.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%d"))
+        ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
+        if fam:
+            ax.set_xlim(ns[0] / 1.08, ns[-1] * 1.08)
     axes[0].set_ylabel("median time per call [us]")
     axes[0].legend(fontsize=7, loc="upper left")
     axes[1].legend(fontsize=7, loc="upper left")

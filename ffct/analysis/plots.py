@@ -55,57 +55,99 @@ def _short(label: str) -> str:
 def plot_sweep(result: SweepResult, path: str | Path, *, title: str = "",
                xlabel: str | None = None, paper: np.ndarray | None = None,
                paper_label: str = "paper", compare: Sequence[tuple[str, SweepResult]] = (),
-               config: int = 0) -> Path:
+               config: int = 0, band: float | None = 0.01) -> Path:
     """Each entry of ``T`` against the factor (log x), nominal point marked.
+
+    Every panel is drawn on the same scale around the identity (1 on the diagonal,
+    0 off it), wide enough for the largest deviation and at least 1.5 times
+    ``band``, with the ``+-band`` strip shaded: flat trends look flat, and a glance
+    tells whether T stays within the band.
 
     Args:
         result: A sweep (select a block first: one subplot per entry).
         path: PNG path.
-        title: Figure title.
+        title: Figure title (a second line states the band and the shared scale).
         xlabel: x-axis label (default from the parameter).
         paper: The paper's T at the nominal factor, drawn as a star per entry.
         paper_label: Legend label of ``paper``.
         compare: ``(label, sweep)`` pairs drawn dashed (same labels).
         config: Configuration index to plot.
+        band: Relative band around the identity to shade (None: no band).
     """
     sub = result.at_config(config)
     m = len(sub.labels)
-    fig, axes = _figure(m, m, (3.3 * m, 2.6 * m))
+    fig, axes = _figure(m, m, (3.3 * m, 2.6 * m + 0.7))
     k = sub.nominal_point(config)
+    target = np.eye(m)
+    curves = [sub.T] + [other.at_config(config).T for _, other in compare]
+    if paper is not None:
+        curves.append(np.asarray(paper)[None])
+    dev = max(float(np.nanmax(np.abs(c - target))) for c in curves)
+    half = max(1.12 * dev, 1.5 * (band or 0.0), 1e-6)
     for i in range(m):
         for j in range(m):
             ax = axes[i, j]
             name = f"T[{_short(sub.labels[i])},{_short(sub.labels[j])}]"
+            if band:
+                ax.axhspan(target[i, j] - band, target[i, j] + band, color="0.55", alpha=0.18,
+                           lw=0, label=f"identity ± {100 * band:g}%")
+            ax.axhline(target[i, j], color="0.2", lw=0.9, label="identity (T = I)")
             ax.semilogx(sub.factors, sub.T[:, i, j], "-", color="C0", label="ffct")
             for c, (label, other) in enumerate(compare, start=1):
                 o = other.at_config(config)
                 ax.semilogx(o.factors, o.T[:, i, j], "--", color=f"C{c}", label=label)
             ax.axvline(sub.nominal, color="0.5", lw=0.8, ls=":")
-            ax.plot([sub.factors[k]], [sub.T[k, i, j]], "o", color="C0", ms=5)
+            ax.plot([sub.factors[k]], [sub.T[k, i, j]], "o", color="C0", ms=5,
+                    label="nominal")
             if paper is not None:
                 ax.plot([sub.nominal], [paper[i, j]], "*", color="C3", ms=9, label=paper_label)
+            ax.set_ylim(target[i, j] - half, target[i, j] + half)
             ax.set_title(name, fontsize=9)
             ax.grid(True, which="both", alpha=0.3)
             ax.tick_params(labelsize=8)
             ax.ticklabel_format(axis="y", useOffset=False)
             if i == m - 1:
                 ax.set_xlabel(xlabel or f"{result.parameter} factor", fontsize=8)
-    if compare or paper is not None:
-        axes[0, 0].legend(fontsize=7)
-    if title:
-        fig.suptitle(title, fontsize=10)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=7.5, loc="outside lower center",
+               ncol=min(len(labels), 4))
+    scale = (f"every panel spans ±{_pct(half)} around the identity"
+             + (f"; shaded: within {100 * band:g}% of it" if band else ""))
+    fig.suptitle(f"{title}\n{scale}" if title else scale, fontsize=10)
     return _save(fig, path)
+
+
+def _pct(x: float) -> str:
+    return f"{100 * x:.2g}%"
 
 
 def plot_curves(path: str | Path, x: np.ndarray, curves: Mapping[str, np.ndarray], *,
                 xlabel: str, ylabel: str, title: str = "", logx: bool = True,
                 logy: bool = False, nominal: float | None = 1.0,
                 hlines: Mapping[str, float] | None = None) -> Path:
-    """Named curves against ``x``, with an optional nominal line and horizontal guides."""
+    """Named curves against ``x``, with an optional nominal line and horizontal guides.
+
+    Each curve has its own colour, line style and marker, the first drawn widest, so
+    that a curve lying on another stays visible; a curve within 2% of an earlier one
+    everywhere says so in the legend ("on top of ...").
+    """
     fig, axes = _figure(1, 1, (6.0, 3.6))
     ax = axes[0, 0]
+    styles = ("-", "--", "-.", ":")
+    markers = ("o", "s", "^", "v", "D", "x")
+    seen: list[tuple[str, np.ndarray]] = []
+    n = len(curves)
     for c, (label, y) in enumerate(curves.items()):
-        ax.plot(x, y, "-", color=f"C{c}", label=label)
+        y = np.asarray(y, dtype=float)
+        same = next((name for name, other in seen
+                     if other.shape == y.shape and np.all(np.isfinite(y))
+                     and np.allclose(y, other, rtol=0.02, atol=0.0)), None)
+        text = f"{label} (on top of '{same}')" if same else label
+        width = 1.0 + 1.6 * (n - 1 - c) / max(n - 1, 1)
+        ax.plot(x, y, styles[c % len(styles)], color=f"C{c}", lw=width,
+                marker=markers[c % len(markers)], ms=4, markevery=(c % 3, 3), label=text,
+                alpha=0.9)
+        seen.append((label, y))
     for c, (label, y) in enumerate((hlines or {}).items()):
         ax.axhline(y, color=f"C{len(curves) + c}", ls="--", lw=0.9, label=label)
     if nominal is not None:

@@ -143,18 +143,30 @@ def plot_snapshots(log: SimulationLog, robot: Robot, path: str | Path, count: in
                    title: str = "") -> Path:
     """The robot seen from above at ``count`` instants, with endpoint paths (Figs. 5, 8).
 
-    Links are drawn as segments between consecutive joint origins of each arm and the
-    endpoint; the body as the polygon of its arm mounts around its origin; in the
-    cooperative scenario the object as a bar between the hands.
+    Each snapshot is drawn in the colour of its time (colour bar, and its number
+    1..count at the moving endpoint); in each, the body is the thick outline through
+    its origin and the arm mounts, the arms the thin lines through the joints (dots),
+    and in the cooperative scenario the object the green bar between the hands.
+    Actual paths are solid, commanded ones dots on top; a frame that stays put (a
+    held endpoint) is a star.
     """
     plt = _pyplot()
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+    from matplotlib.lines import Line2D
+
     model, data = robot.model, robot.model.createData()
-    held = log.meta.get("scenario") == "cooperative"
-    fig, ax = plt.subplots(figsize=(6.0, 6.0))
+    held = log.meta.get("scenario") == "cooperative" or "cooperative" in str(
+        log.meta.get("text", ""))
+    fig, ax = plt.subplots(figsize=(6.6, 6.0))
     picks = np.linspace(0, log.t.size - 1, count).round().astype(int)
+    cmap = plt.get_cmap("viridis")
+    norm = Normalize(float(log.t[0]), float(log.t[-1]))
+    moving = next((j for j in range(len(log.labels))
+                   if np.ptp(log.position[:, j, :2], axis=0).max() > 2e-3), None)
     for n, i in enumerate(picks):
+        color = cmap(norm(log.t[i]))
         pin.framesForwardKinematics(model, data, log.q[i])
-        shade = 0.25 + 0.75 * n / max(count - 1, 1)
         body = data.oMi[robot.body_joint_id].translation
         mounts = []
         for arm in robot.arms:
@@ -162,26 +174,51 @@ def plot_snapshots(log: SimulationLog, robot: Robot, path: str | Path, count: in
             pts.append(data.oMf[arm.endpoint_id].translation)
             mounts.append(pts[0])
             xy = np.array(pts)[:, :2]
-            ax.plot(xy[:, 0], xy[:, 1], "-o", color=(0.1, 0.3, 0.8, shade), ms=2.5, lw=1.5)
+            ax.plot(xy[:, 0], xy[:, 1], "-o", color=color, ms=2.5, lw=1.3, alpha=0.9)
         if mounts:
             poly = np.array([body, *mounts, body])[:, :2]
-            ax.plot(poly[:, 0], poly[:, 1], "-", color=(0.6, 0.1, 0.1, shade), lw=1.2)
+            ax.plot(poly[:, 0], poly[:, 1], "-", color=color, lw=4.0, alpha=0.45,
+                    solid_capstyle="round")
         if held and len(robot.arms) >= 2:  # the grasped object, between the hands
             hands = np.array([data.oMf[a.endpoint_id].translation for a in robot.arms[:2]])
-            ax.plot(hands[:, 0], hands[:, 1], "-", color=(0.2, 0.6, 0.2, shade), lw=4.0,
+            ax.plot(hands[:, 0], hands[:, 1], "-", color=(0.2, 0.6, 0.2), lw=5.0, alpha=0.55,
                     solid_capstyle="round")
-        ax.plot(body[0], body[1], "s", color=(0.6, 0.1, 0.1, shade), ms=4)
+        if moving is not None:
+            tip = log.position[i, moving, :2]
+            ax.annotate(str(n + 1), tip, xytext=(5, 4) if n % 2 else (-11, -12),
+                        textcoords="offset points",
+                        fontsize=8, color=color, weight="bold")
+    handles = [Line2D([], [], color="0.4", lw=4.0, alpha=0.6,
+                      label="body (outline through the arm mounts)"),
+               Line2D([], [], color="0.4", lw=1.3, marker="o", ms=2.5,
+                      label="arms (dots: joints)")]
+    if held:
+        handles.append(Line2D([], [], color=(0.2, 0.6, 0.2), lw=5.0, alpha=0.6,
+                              label="object (held by both hands)"))
     for j, label in enumerate(log.labels):
-        ax.plot(log.reference_position[:, j, 0], log.reference_position[:, j, 1], ":",
-                color="k", lw=1.2)
-        ax.plot(log.position[:, j, 0], log.position[:, j, 1], "-", color=f"C{j + 1}", lw=0.9,
-                label=label)
+        c = f"C{j + 1}"
+        pos, ref = log.position[:, j], log.reference_position[:, j]
+        if np.ptp(pos[:, :2], axis=0).max() <= 2e-3:  # a frame held in place: a star
+            ax.plot(pos[0, 0], pos[0, 1], "*", color=c, ms=13, mec="k", mew=0.6, zorder=5)
+            handles.append(Line2D([], [], ls="none", marker="*", color=c, ms=11, mec="k",
+                                  mew=0.6, label=f"{label}: stays within 2 mm"))
+            continue
+        ax.plot(pos[:, 0], pos[:, 1], "-", color=c, lw=1.6, zorder=4)
+        handles.append(Line2D([], [], color=c, lw=1.6, label=f"{label}: actual path"))
+        if np.any(np.isfinite(ref)):
+            ax.plot(ref[:, 0], ref[:, 1], ls="none", marker="o", ms=2.2, markevery=6,
+                    color="k", zorder=5)
+            handles.append(Line2D([], [], ls="none", marker="o", ms=2.5, color="k",
+                                  label=f"{label}: commanded (dots)"))
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.axis("equal")
-    ax.legend(fontsize=8, loc="best")
-    ax.set_title(textwrap.fill(title or _title(log) + " (from above; dotted: commanded)", 70),
-                 fontsize=10)
+    ax.legend(handles=handles, fontsize=7.5, loc="best", framealpha=0.85)
+    bar = fig.colorbar(ScalarMappable(norm, cmap), ax=ax, shrink=0.8, pad=0.02)
+    bar.set_label(f"snapshot time [s] (numbered 1-{count} in time order)")
+    for t in log.t[picks]:
+        bar.ax.axhline(t, color="w", lw=1.0)
+    ax.set_title(textwrap.fill(title or _title(log) + " (seen from above)", 70), fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
 
