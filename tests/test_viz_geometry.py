@@ -1,5 +1,8 @@
-"""Visual geometry: URDF visuals leave the dynamics alone, land on the right links of
-reduced and assembled models, and fall back to a stick figure with a warning."""
+"""Visual geometry of the pictures.
+
+URDF visuals leave the dynamics alone, land on the right links of reduced and
+assembled models, and fall back to a stick figure with a warning.
+"""
 
 from __future__ import annotations
 

@@ -1,5 +1,4 @@
-"""GIF/MP4 of runs, the robot of a log, and the ffct view / animate / simulate --animate
-commands."""
+"""GIF and MP4 of runs, the robot of a log, and the view / animate commands."""
 
 from __future__ import annotations
 
@@ -48,7 +47,8 @@ def test_gif_of_a_planar_run_has_every_frame_and_they_change(logs, tmp_path):
     frames = _gif_frames(gif)
     assert len(frames) == frame_count(log, 10) == 21
     assert frames[0].shape == (200, 200, 3)
-    changed = [np.abs(a - b).sum(axis=2).astype(bool).sum() for a, b in zip(frames, frames[1:])]
+    changed = [np.abs(a - b).sum(axis=2).astype(bool).sum()
+               for a, b in zip(frames, frames[1:], strict=False)]
     assert min(changed) > 20  # the clock and the circling arm move in every frame
     assert np.abs(frames[0] - frames[-1]).sum(axis=2).astype(bool).sum() > 500
 
