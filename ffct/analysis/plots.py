@@ -26,7 +26,8 @@ from ffct.errors import AnalysisError
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["plot_curves", "plot_histogram", "plot_map", "plot_sweep"]
+__all__ = ["coincident_with", "plot_curves", "plot_histogram", "plot_map", "plot_sweep",
+           "shared_half_range"]
 
 _DPI = 110
 
@@ -82,8 +83,7 @@ def plot_sweep(result: SweepResult, path: str | Path, *, title: str = "",
     curves = [sub.T] + [other.at_config(config).T for _, other in compare]
     if paper is not None:
         curves.append(np.asarray(paper)[None])
-    dev = max(float(np.nanmax(np.abs(c - target))) for c in curves)
-    half = max(1.12 * dev, 1.5 * (band or 0.0), 1e-6)
+    half = shared_half_range(curves, target, band)
     for i in range(m):
         for j in range(m):
             ax = axes[i, j]
@@ -117,6 +117,32 @@ def plot_sweep(result: SweepResult, path: str | Path, *, title: str = "",
     return _save(fig, path)
 
 
+def shared_half_range(curves: Sequence[np.ndarray], target: np.ndarray,
+                      band: float | None) -> float:
+    """Half-height of every panel of :func:`plot_sweep`.
+
+    The largest deviation of any curve from ``target`` (with a 12% margin), and at
+    least 1.5 times ``band``.
+    """
+    dev = max(float(np.nanmax(np.abs(np.asarray(c) - target))) for c in curves)
+    return max(1.12 * dev, 1.5 * (band or 0.0), 1e-6)
+
+
+def coincident_with(curves: Mapping[str, np.ndarray], rtol: float = 0.02) -> dict[str, str]:
+    """For each curve within ``rtol`` of an earlier one everywhere, that earlier one's name."""
+    out: dict[str, str] = {}
+    seen: list[tuple[str, np.ndarray]] = []
+    for label, y in curves.items():
+        y = np.asarray(y, dtype=float)
+        same = next((name for name, other in seen
+                     if other.shape == y.shape and np.all(np.isfinite(y))
+                     and np.allclose(y, other, rtol=rtol, atol=0.0)), None)
+        if same is not None:
+            out[label] = same
+        seen.append((label, y))
+    return out
+
+
 def _pct(x: float) -> str:
     return f"{100 * x:.2g}%"
 
@@ -135,19 +161,14 @@ def plot_curves(path: str | Path, x: np.ndarray, curves: Mapping[str, np.ndarray
     ax = axes[0, 0]
     styles = ("-", "--", "-.", ":")
     markers = ("o", "s", "^", "v", "D", "x")
-    seen: list[tuple[str, np.ndarray]] = []
+    on_top = coincident_with(curves)
     n = len(curves)
     for c, (label, y) in enumerate(curves.items()):
-        y = np.asarray(y, dtype=float)
-        same = next((name for name, other in seen
-                     if other.shape == y.shape and np.all(np.isfinite(y))
-                     and np.allclose(y, other, rtol=0.02, atol=0.0)), None)
-        text = f"{label} (on top of '{same}')" if same else label
+        text = f"{label} (on top of '{on_top[label]}')" if label in on_top else label
         width = 1.0 + 1.6 * (n - 1 - c) / max(n - 1, 1)
         ax.plot(x, y, styles[c % len(styles)], color=f"C{c}", lw=width,
                 marker=markers[c % len(markers)], ms=4, markevery=(c % 3, 3), label=text,
                 alpha=0.9)
-        seen.append((label, y))
     for c, (label, y) in enumerate((hlines or {}).items()):
         ax.axhline(y, color=f"C{len(curves) + c}", ls="--", lw=0.9, label=label)
     if nominal is not None:

@@ -162,8 +162,7 @@ def plot_snapshots(log: SimulationLog, robot: Robot, path: str | Path, count: in
     picks = np.linspace(0, log.t.size - 1, count).round().astype(int)
     cmap = plt.get_cmap("viridis")
     norm = Normalize(float(log.t[0]), float(log.t[-1]))
-    moving = next((j for j in range(len(log.labels))
-                   if np.ptp(log.position[:, j, :2], axis=0).max() > 2e-3), None)
+    moving = next((j for j in range(len(log.labels)) if not stays_put(log, j)), None)
     for n, i in enumerate(picks):
         color = cmap(norm(log.t[i]))
         pin.framesForwardKinematics(model, data, log.q[i])
@@ -198,7 +197,7 @@ def plot_snapshots(log: SimulationLog, robot: Robot, path: str | Path, count: in
     for j, label in enumerate(log.labels):
         c = f"C{j + 1}"
         pos, ref = log.position[:, j], log.reference_position[:, j]
-        if np.ptp(pos[:, :2], axis=0).max() <= 2e-3:  # a frame held in place: a star
+        if stays_put(log, j):  # a frame held in place: a star
             ax.plot(pos[0, 0], pos[0, 1], "*", color=c, ms=13, mec="k", mew=0.6, zorder=5)
             handles.append(Line2D([], [], ls="none", marker="*", color=c, ms=11, mec="k",
                                   mew=0.6, label=f"{label}: stays within 2 mm"))
@@ -221,6 +220,12 @@ def plot_snapshots(log: SimulationLog, robot: Robot, path: str | Path, count: in
     ax.set_title(textwrap.fill(title or _title(log) + " (seen from above)", 70), fontsize=10)
     fig.tight_layout()
     return _save(fig, path)
+
+
+def stays_put(log: SimulationLog, monitor: int, tol: float = 2e-3) -> bool:
+    """Whether a monitored frame stays within ``tol`` [m] of its start (x-y) all run."""
+    xy = log.position[:, monitor, :2]
+    return bool(np.all(np.isfinite(xy)) and np.abs(xy - xy[0]).max() <= tol)
 
 
 def _title(log: SimulationLog) -> str:

@@ -20,6 +20,7 @@ The ``viz`` extra installs meshcat (``pip install 'ffct[viz]'``).
 from __future__ import annotations
 
 import base64
+import gzip
 import html
 import json
 from collections.abc import Sequence
@@ -235,13 +236,17 @@ def scene_html(geometry: RobotGeometry, qs: np.ndarray, frame_times: np.ndarray 
         viz.viewer = vis
         vis.set_animation(anim, play=True, repetitions=0)  # 0: loop forever
         duration = float(frame_times[-1] - frame_times[0])  # type: ignore[index]
-    payload = [base64.b64encode(umsgpack.packb(c)).decode("ascii") for c in window.commands]
+    # each command msgpack-encoded behind its 4-byte length, all gzip-compressed
+    blobs = [umsgpack.packb(c) for c in window.commands]
+    stream = b"".join(len(b).to_bytes(4, "little") + b for b in blobs)
+    packed = gzip.compress(stream, compresslevel=9, mtime=0)
+    payload = base64.b64encode(packed).decode("ascii")
     return _page(payload, title, legend, duration, speed,
                  float(frame_times[0]) if frame_times is not None and frames > 1 else 0.0,
                  meshcat)
 
 
-def _page(commands: list[str], title: str, legend: Sequence[tuple[str, tuple[float, ...]]],
+def _page(commands: str, title: str, legend: Sequence[tuple[str, tuple[float, ...]]],
           duration: float, speed: float, t0: float, meshcat: object) -> str:
     js = (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text(  # type: ignore[attr-defined]
         encoding="utf-8")
@@ -267,32 +272,42 @@ body {{ margin: 0; font: 13px sans-serif; }}
 (function () {{
   const config = {config};
   const viewer = new MeshCat.Viewer(document.getElementById("scene"));
-  const commands = {json.dumps(commands)};
-  for (const c of commands) {{
-    viewer.handle_command_bytearray(Uint8Array.from(atob(c), ch => ch.charCodeAt(0)));
-  }}
-  const anim = viewer.animator;
   const clock = document.getElementById("clock");
-  const api = {{
-    duration: config.duration, speed: config.speed, ready: false,
-    seek(t) {{ anim.pause(); anim.seek((t - config.t0) / config.speed); show(t); }},
-    play() {{ anim.play(); }},
-    pause() {{ anim.pause(); }},
-    time() {{ return anim.actions.length ? config.t0 + anim.actions[0].time * config.speed
-                                          : config.t0; }},
-  }};
-  function show(t) {{ if (config.duration > 0) clock.textContent = "t = " + t.toFixed(2) + " s"; }}
-  (function tick() {{ show(api.time()); requestAnimationFrame(tick); }})();
-  const params = new URLSearchParams(location.search);
-  for (const group of (params.get("hide") || "").split(",").filter(x => x)) {{
-    const path = group === "robot" ? "/meshcat/{ROOT}" : "/meshcat/" + group;
-    viewer.handle_command({{type: "set_property", path: path, property: "visible",
-                           value: false}});
-  }}
-  if (params.get("controls") !== "0") viewer.gui.open();
-  if (params.has("t")) api.seek(parseFloat(params.get("t")));
-  api.ready = true;
+  const api = {{duration: config.duration, speed: config.speed, ready: false}};
   window.ffct = api;
+  function start() {{
+    const anim = viewer.animator;
+    api.seek = t => {{ anim.pause(); anim.seek((t - config.t0) / config.speed); show(t); }};
+    api.play = () => anim.play();
+    api.pause = () => anim.pause();
+    api.time = () => anim.actions.length ? config.t0 + anim.actions[0].time * config.speed
+                                         : config.t0;
+    function show(t) {{
+      if (config.duration > 0) clock.textContent = "t = " + t.toFixed(2) + " s";
+    }}
+    (function tick() {{ show(api.time()); requestAnimationFrame(tick); }})();
+    const params = new URLSearchParams(location.search);
+    for (const group of (params.get("hide") || "").split(",").filter(x => x)) {{
+      const path = group === "robot" ? "/meshcat/{ROOT}" : "/meshcat/" + group;
+      viewer.handle_command({{type: "set_property", path: path, property: "visible",
+                             value: false}});
+    }}
+    if (params.get("controls") !== "0") viewer.gui.open();
+    if (params.has("t")) api.seek(parseFloat(params.get("t")));
+    api.ready = true;
+  }}
+  // the meshcat commands, each msgpack-encoded behind its 4-byte length, gzip, base64
+  const packed = Uint8Array.from(atob("{commands}"), ch => ch.charCodeAt(0));
+  const stream = new Blob([packed]).stream().pipeThrough(new DecompressionStream("gzip"));
+  new Response(stream).arrayBuffer().then(buffer => {{
+    const bytes = new Uint8Array(buffer), view = new DataView(buffer);
+    for (let at = 0; at < bytes.length;) {{
+      const size = view.getUint32(at, true);
+      viewer.handle_command_bytearray(bytes.subarray(at + 4, at + 4 + size));
+      at += 4 + size;
+    }}
+    start();
+  }});
 }})();
 </script></body></html>
 """

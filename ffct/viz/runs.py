@@ -23,8 +23,6 @@ from ffct.errors import ConfigurationError
 from ffct.robot import Robot
 from ffct.simulation.simulator import SimulationLog
 from ffct.viz.geometry import (
-    ARM_RGBA,
-    BODY_RGBA,
     OBJECT_RGBA,
     ObjectShape,
     RobotGeometry,
@@ -144,27 +142,27 @@ def frame_indices(t: np.ndarray, fps: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def part_colors(geometry: RobotGeometry) -> dict[str, tuple[float, ...]]:
-    """The colours the body and the arms are drawn in (from the URDF's materials).
+    """The colours the body and the arms are drawn in, for a legend.
 
     Returns:
-        ``{"body": rgba, "arms": rgba}``, the shared defaults where the geometry has
-        no colour of its own (meshes with textures).
+        ``{"body": rgba, "arms": rgba}`` for the parts drawn with primitive shapes
+        (boxes, cylinders: their URDF material's colour); parts drawn with mesh files
+        (whose colours come from the files) are left out.
     """
-    robot, out = geometry.robot, {}
+    robot, out, meshed = geometry.robot, {}, set()
     for g in geometry.visual.geometryObjects:
         if g.name in geometry.object_names:
             continue
         part = "body" if g.parentJoint == robot.body_joint_id else "arms"
-        color = tuple(float(c) for c in g.meshColor)
-        if part not in out and not g.meshTexturePath and color != (0.0, 0.0, 0.0, 1.0):
-            out[part] = color
-    return {"body": out.get("body", BODY_RGBA), "arms": out.get("arms", ARM_RGBA)}
+        if Path(g.meshPath).suffix:  # a mesh file
+            meshed.add(part)
+        elif part not in out:
+            out[part] = tuple(float(c) for c in g.meshColor)
+    return {part: out[part] for part in ("body", "arms") if part in out}
 
 
 def _legend(log: SimulationLog, lr: LogRobot) -> list[tuple[str, tuple[float, ...]]]:
-    colors = part_colors(lr.geometry)
-    items: list[tuple[str, tuple[float, ...]]] = [("body", colors["body"]),
-                                                  ("arms", colors["arms"])]
+    items: list[tuple[str, tuple[float, ...]]] = list(part_colors(lr.geometry).items())
     if lr.geometry.object_names:
         items.append(("object", OBJECT_RGBA))
     for j, label in enumerate(log.labels):
@@ -186,8 +184,7 @@ def view_html(robot: Robot | RobotGeometry, path: str | Path, q: np.ndarray | No
     geometry = robot if isinstance(robot, RobotGeometry) else robot_geometry(robot)
     rob = geometry.robot
     q = catalog.ready_configuration(rob) if q is None else rob.check_q(q)
-    colors = part_colors(geometry)
-    legend = [("body", colors["body"]), ("arms", colors["arms"])]
+    legend = list(part_colors(geometry).items())
     page = scene_html(geometry, q, title=title or rob.name, legend=legend)
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -23,6 +23,7 @@ import pinocchio as pin
 
 from ffct.errors import ConfigurationError, FfctError
 from ffct.robot import Robot
+from ffct.simulation.plots import stays_put
 from ffct.simulation.simulator import SimulationLog
 from ffct.viz.geometry import OBJECT_RGBA, equivalent_box
 from ffct.viz.runs import (
@@ -217,12 +218,21 @@ class _Scene:
         for j, label in enumerate(log.labels):
             rgba = monitor_rgba(j)
             ref = log.reference_position[:, j]
+            if stays_put(log, j):  # a held frame: a star, its path would be invisible
+                a.plot(*log.position[0, j, :dims], "*", color=rgba, ms=12, mec="k", mew=0.5,
+                       zorder=8, ls="none", label=f"{label}: stays within 2 mm")
+                self.paths.append(None)
+                continue
             if np.any(np.isfinite(ref)):
                 a.plot(*ref[:, :dims].T, ":", color=_dark(rgba), lw=1.4, zorder=6)
             self.paths.append(a.plot(*empty, "-", color=rgba, lw=1.6, zorder=7,
                                      label=f"{label}: actual (commanded dotted)")[0])
+        moved = float(np.abs(log.body_position - log.body_position[0]).max())
+        body_label = (f"body origin path ({1e3 * moved:.2g} mm at most)" if moved < 0.02
+                      else "body origin path")
         self.body_path = a.plot(*empty, "-", color=BODY_PATH_RGBA, lw=1.2, zorder=7,
-                                label="body origin path")[0]
+                                marker="." if moved < 0.02 else None, ms=3,
+                                label=body_label)[0]
         a.set_xlim(lo[0], hi[0])
         a.set_ylim(lo[1], hi[1])
         a.tick_params(labelsize=7 if planar else 6)
@@ -246,6 +256,8 @@ class _Scene:
             else:
                 line.set_data_3d(*pts.T)
         for j, line in enumerate(self.paths):
+            if line is None:
+                continue
             p = log.position[: i + 1, j]
             line.set_data(p[:, 0], p[:, 1]) if self.planar else line.set_data_3d(*p.T)
         b = log.body_position[: i + 1]
