@@ -136,3 +136,23 @@ def test_robot_without_urdf_is_a_stick_figure(planar):
         geometry = robot_geometry(robot)
     assert geometry.stick
     assert len(stick_figure(planar).geometryObjects) == geometry.visual.ngeoms
+
+
+def test_urdf_without_visuals_or_with_an_unloadable_mesh(tmp_path, planar):
+    bare = tmp_path / "bare.urdf"
+    text = Path(planar.source).read_text()
+    bare.write_text(re.sub(r"<visual>.*?</visual>", "", text, flags=re.S))
+    robot = ffct.load_robot(bare, base="planar", endpoints={"left": "left_tip",
+                                                            "right": "right_tip"})
+    with pytest.warns(VizWarning, match=r"as a stick figure: .*bare.urdf has no <visual> "
+                      "elements"):
+        assert robot_geometry(robot).stick
+    broken = tmp_path / "broken.urdf"
+    broken.write_text(text.replace('<geometry><box size="0.620 0.620 0.12"/></geometry>',
+                                   '<geometry><mesh filename="/nonexistent/body.dae"/>'
+                                   '</geometry>'))
+    robot = ffct.load_robot(broken, base="planar", endpoints={"left": "left_tip",
+                                                              "right": "right_tip"})
+    with pytest.warns(VizWarning, match=r"cannot read the visuals of .*broken.urdf \(Could not "
+                      r"load resource /nonexistent/body.dae\)"):
+        assert robot_geometry(robot).stick

@@ -132,3 +132,54 @@ def test_simulate_animate_writes_html_and_gif(tmp_path):
                  "--quiet", "--animate", "--out", str(out)]) == 0
     assert (out / "animation.html").stat().st_size > 100_000
     assert len(_gif_frames(out / "animation.gif")) == 13
+
+
+def test_bad_arguments_and_missing_packages(logs, tmp_path, monkeypatch, capsys):
+    import sys
+
+    from ffct.errors import FfctError
+    from ffct.viz import animation_html, plot_block_diagram, render_frames, robot_geometry
+    from ffct.viz.html import scene_html
+
+    log = logs["endpoint"]
+    with pytest.raises(ConfigurationError, match="speed: must be positive, got 0"):
+        next(render_frames(log, speed=0))
+    with pytest.raises(ConfigurationError, match=r"size_px: must be an integer in 64..4096, "
+                       "got 10"):
+        next(render_frames(log, size_px=10))
+    with pytest.raises(ConfigurationError, match="speed: must be positive, got -1"):
+        animation_html(log, tmp_path / "x.html", speed=-1)
+    geometry = log_robot(log).geometry
+    with pytest.raises(FfctError, match=r"configurations have 3 entries; 'planar-two-arm' has "
+                       r"nq = 8"):
+        scene_html(geometry, np.zeros(3))
+    with pytest.raises(FfctError, match="an animation needs one time per frame"):
+        scene_html(geometry, log.q[:3])
+    with pytest.raises(FfctError, match=r"frame times must increase and the speed be positive "
+                       r"\(dt = 0 s, speed = 1\)"):
+        scene_html(geometry, log.q[:3], np.zeros(3))
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)
+    with pytest.raises(FfctError, match=r"MP4 needs imageio-ffmpeg: pip install 'ffct\[viz\]' "
+                       r"\(or write a .gif\)"):
+        animate(log, tmp_path / "x.mp4")
+    monkeypatch.setitem(sys.modules, "meshcat", None)
+    with pytest.raises(FfctError, match=r"HTML scenes need meshcat: pip install 'ffct\[viz\]' "
+                       r"\(meshcat is missing\)"):
+        scene_html(robot_geometry(geometry.robot), log.q[0])
+    monkeypatch.setitem(sys.modules, "matplotlib.figure", None)
+    with pytest.raises(FfctError, match=r"GIF and MP4 need matplotlib: pip install "
+                       r"'ffct\[plot\]'"):
+        next(render_frames(log))
+    with pytest.raises(FfctError, match=r"the diagram needs matplotlib: pip install "
+                       r"'ffct\[plot\]'"):
+        plot_block_diagram(tmp_path / "d.png")
+
+
+def test_cli_rejects_a_non_finite_q_and_a_non_log(tmp_path, capsys):
+    assert main(["view", "planar-two-arm", "--q", *["nan"] * 8, "--out",
+                 str(tmp_path / "v.html")]) == 2
+    assert "--q: entries must be finite" in capsys.readouterr().err
+    junk = tmp_path / "junk.npz"
+    junk.write_bytes(b"not a zip")
+    assert main(["animate", str(junk), "--out", str(tmp_path / "a.gif")]) == 2
+    assert f"log: {junk} is not a log written by ffct simulate" in capsys.readouterr().err

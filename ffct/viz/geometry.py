@@ -289,15 +289,11 @@ def _moved_onto(geom: pin.GeometryModel, full: pin.Model, target: pin.Model) -> 
     return out
 
 
-def _has_mesh(path: Path) -> bool:
-    return path.is_file() and path.stat().st_size > 0
-
-
-def missing_meshes(geom: pin.GeometryModel) -> list[str]:
-    """Mesh files referenced by ``geom`` that do not exist."""
-    return [g.meshPath for g in geom.geometryObjects
-            if g.meshPath and not g.meshPath.startswith(("BOX", "CYLINDER", "SPHERE", "CAPSULE"))
-            and Path(g.meshPath).suffix and not _has_mesh(Path(g.meshPath))]
+def _first_line(exc: Exception) -> str:
+    """The informative line of a Pinocchio/coal error (coal's start with its source file)."""
+    lines = [line.strip() for line in str(exc).splitlines() if line.strip()] or [repr(exc)]
+    return next((line.split("message:", 1)[1].strip() for line in lines
+                 if line.startswith("message:")), lines[0])
 
 
 def _object_box(robot: Robot, obj: ObjectShape) -> pin.GeometryObject:
@@ -337,17 +333,14 @@ def robot_geometry(robot: Robot, obj: ObjectShape | None = None,
             label = "generated URDF" if is_text else text
             try:
                 geom = _read_visuals(robot, text, is_text)
-                missing = missing_meshes(geom)
-                if missing:
-                    reason, geom = f"mesh files not found: {', '.join(missing[:3])}", None
-                elif geom.ngeoms == 0:
+                if geom.ngeoms == 0:
                     reason, geom = f"{label} has no <visual> elements", None
                 else:
                     source, used_stick = label, False
                     if _base_name(robot) in _ADDED_BODY:
                         geom.addGeometryObject(_body_box(robot, 0.05))
             except (ValueError, RuntimeError, OSError, ET.ParseError) as exc:
-                reason, geom = f"cannot read the visuals of {label} ({exc})", None
+                reason, geom = f"cannot read the visuals of {label} ({_first_line(exc)})", None
         if geom is None:
             warnings.warn(f"drawing '{robot.name}' as a stick figure: {reason}", VizWarning,
                           stacklevel=2)
