@@ -152,7 +152,7 @@ def plot_snapshots(log: SimulationLog, robot: Robot, path: str | Path, count: in
     """
     plt = _pyplot()
     from matplotlib.cm import ScalarMappable
-    from matplotlib.colors import Normalize
+    from matplotlib.colors import ListedColormap, Normalize
     from matplotlib.lines import Line2D
 
     model, data = robot.model, robot.model.createData()
@@ -160,7 +160,7 @@ def plot_snapshots(log: SimulationLog, robot: Robot, path: str | Path, count: in
         log.meta.get("text", ""))
     fig, ax = plt.subplots(figsize=(6.6, 6.0))
     picks = np.linspace(0, log.t.size - 1, count).round().astype(int)
-    cmap = plt.get_cmap("viridis")
+    cmap = ListedColormap(plt.get_cmap("viridis")(np.linspace(0.0, 0.85, 256)))  # no pale yellow
     norm = Normalize(float(log.t[0]), float(log.t[-1]))
     moving = next((j for j in range(len(log.labels)) if not stays_put(log, j)), None)
     for n, i in enumerate(picks):
@@ -202,12 +202,12 @@ def plot_snapshots(log: SimulationLog, robot: Robot, path: str | Path, count: in
             handles.append(Line2D([], [], ls="none", marker="*", color=c, ms=11, mec="k",
                                   mew=0.6, label=f"{label}: stays within 2 mm"))
             continue
-        ax.plot(pos[:, 0], pos[:, 1], "-", color=c, lw=1.6, zorder=4)
+        ax.plot(pos[:, 0], pos[:, 1], "-", color=c, lw=1.8, zorder=5)
         handles.append(Line2D([], [], color=c, lw=1.6, label=f"{label}: actual path"))
         if np.any(np.isfinite(ref)):
-            ax.plot(ref[:, 0], ref[:, 1], ls="none", marker="o", ms=2.2, markevery=6,
-                    color="k", zorder=5)
-            handles.append(Line2D([], [], ls="none", marker="o", ms=2.5, color="k",
+            ax.plot(ref[:, 0], ref[:, 1], ls="none", marker="o", ms=3.4,
+                    markevery=max(1, len(ref) // 36), color="k", zorder=4)
+            handles.append(Line2D([], [], ls="none", marker="o", ms=3.4, color="k",
                                   label=f"{label}: commanded (dots)"))
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")

@@ -8,7 +8,7 @@ HTML file that plays offline. meshcat's control panel gives play/pause/reset, a 
 scrubber and the playback speed (``timeScale``).
 
 The page also exposes a small API for scripts and tests, ``window.ffct``:
-``seek(t)`` (simulated seconds), ``play()``, ``pause()``, ``duration`` (simulated
+``seek(t)`` and ``time()`` (simulated seconds), ``play()``, ``pause()``, ``duration`` (simulated
 seconds), ``speed``, and ``ready`` (true once the scene is loaded); and reads URL
 parameters: ``?t=2.5`` pauses at simulated time 2.5 s, ``?hide=robot,paths`` hides
 groups (``robot``, ``paths``, ``markers``, ``table``), ``?controls=0`` closes the
