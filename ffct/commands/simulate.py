@@ -43,6 +43,8 @@ def _configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=non_negative_int, default=0,
                    help="seed of the sensor noise and the vision grid")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    p.add_argument("--animate", action="store_true", help="also write animation.html (offline "
+                   "3D, meshcat) and animation.gif of the simplified run (else the first)")
     add_out_argument(p, "simulation", "the logs (.npz, .csv), metrics.json and figures")
 
 
@@ -146,6 +148,12 @@ def _simulate(args: argparse.Namespace) -> int:
             summary["claim"] = {k: getattr(comparison, k) for k in (
                 "full_error", "simplified_error", "simplification_effect",
                 "mass_error_effect", "mass_error", "holds")}
+        if args.animate:
+            from ffct.commands.animate import write_animation
+
+            shown = results.get("simplified") or next(iter(results.values()))
+            for name in ("animation.html", "animation.gif"):
+                write_animation(shown.log, run.dir / name)
         (run.dir / "metrics.json").write_text(json.dumps(summary, indent=2, default=str)
                                               + "\n", encoding="utf-8")
     print(_metrics_table(results))
@@ -164,5 +172,6 @@ def _simulate(args: argparse.Namespace) -> int:
               f"  full-order with +1% masses vs exact {1e3 * c.mass_error_effect:.4f} mm\n"
               f"  => simplification < 1% mass error: {verdict}")
     print(f"wrote {args.out}/ (logs .npz and .csv, metrics.json"
-          f"{', figures .png' if not args.no_plots else ''})")
+          f"{', figures .png' if not args.no_plots else ''}"
+          f"{', animation.html and .gif' if args.animate else ''})")
     return 0
