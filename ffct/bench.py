@@ -25,12 +25,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ffct.controllers import (
-    Controller,
-    FixedBaseController,
-    FullOrderController,
-    SimplifiedController,
-)
+from ffct.controllers import Controller, FullOrderController, SimplifiedController
 from ffct.tasks import LWA
 
 
@@ -123,25 +118,35 @@ def time_variants(variants: Mapping[str, Callable[[], object]], repeats: int = 1
 def pinocchio_floor(controller: Controller, q: np.ndarray, v: np.ndarray) -> Callable[[], None]:
     """A callable making exactly the Pinocchio calls of ``controller.compute`` (no QP).
 
+    The controller's kinematics pass (forward kinematics at zero acceleration, then
+    the centroidal map and momentum rate with momentum rows, else the joint
+    Jacobians), each endpoint task's Jacobian and classical acceleration, and RNEA.
+
     Raises:
-        TypeError: A controller class this function does not know.
+        TypeError: Not a controller, or a task that is not a frame task.
     """
-    model, data = controller.model, controller.model.createData()
-    frames = [t.frame_id for t in controller.tasks]
-    qdd = np.zeros(controller.nv)
-    jac, jac_dot = pin.getFrameJacobian, pin.getFrameJacobianTimeVariation
-    if isinstance(controller, FullOrderController):
-        first = pin.computeCentroidalMapTimeVariation
-    elif isinstance(controller, SimplifiedController | FixedBaseController):
-        first = pin.computeJointJacobiansTimeVariation
-    else:
+    if not isinstance(controller, Controller):
         raise TypeError(f"no floor for {type(controller).__name__}")
+    model, data = controller.model, controller.model.createData()
+    frames = []
+    for t in controller.tasks:
+        if not hasattr(t, "frame_id"):
+            raise TypeError(f"no floor for task {t.label}")
+        frames.append(t.frame_id)
+    qdd, zero = np.zeros(controller.nv), np.zeros(controller.nv)
+    momentum = bool(controller.momentum_rows)
+    jac, acc = pin.getFrameJacobian, pin.getFrameClassicalAcceleration
 
     def floor() -> None:
-        first(model, data, q, v)
+        pin.forwardKinematics(model, data, q, v, zero)
+        if momentum:
+            pin.computeCentroidalMap(model, data, q)
+            pin.computeCentroidalMomentumTimeVariation(model, data)
+        else:
+            pin.computeJointJacobians(model, data)
         for f in frames:
             jac(model, data, f, LWA)
-            jac_dot(model, data, f, LWA)
+            acc(model, data, f, LWA)
         pin.rnea(model, data, q, v, qdd)
 
     return floor
@@ -297,57 +302,16 @@ def _median_ratio(a: Sequence[float], b: Sequence[float]) -> float:
 
 def _simplified_stage(c: SimplifiedController, q: np.ndarray, v: np.ndarray,
                       a: np.ndarray) -> Callable[[], np.ndarray]:
-    """The simplified step's kernel calls on rows Pinocchio computed beforehand."""
-    from ffct import kernels
-
-    model, data = c.model, c.data
-    pin.computeJointJacobiansTimeVariation(model, data, q, v)
-    jac, jac_dot = pin.getFrameJacobian, pin.getFrameJacobianTimeVariation
-    calls = []
-    for fa, sa, fb, sb in c._pairs:
-        ja, dja = jac(model, data, fa, LWA), jac_dot(model, data, fa, LWA)
-        jb, djb = (ja, dja) if sb < 0 else (jac(model, data, fb, LWA),
-                                            jac_dot(model, data, fb, LWA))
-        calls.append((ja, dja, jb, djb, sa, sb))
-    for start, block in c._stacked:
-        j, dj = c._stack(block)
-        calls.append((j, dj, j, dj, start, -1))
-    index, state, blocks = c._index, c._state, kernels.simplified_blocks
-    qdd = np.zeros(c.nv)
-
-    def stage() -> np.ndarray:
-        for ja, dja, jb, djb, sa, sb in calls:
-            blocks(ja, dja, jb, djb, v, a, index, sa, sb, state, qdd)
-        return qdd
-
-    return stage
+    """The simplified step's solve of its Equation, built beforehand (rows from Pinocchio)."""
+    eq = c.equation(q, v, a)
+    return lambda: c.solve(eq).qdd
 
 
 def _full_stage(c: FullOrderController, q: np.ndarray, v: np.ndarray,
                 a: np.ndarray) -> Callable[[], np.ndarray]:
-    """The full-order step's kernel calls on rows Pinocchio computed beforehand."""
-    from ffct import kernels
-
-    model, data = c.model, c.data
-    pin.computeCentroidalMapTimeVariation(model, data, q, v)
-    ag, dag = data.Ag.copy(), data.dAg.copy()
-    rows = [(pin.getFrameJacobian(model, data, fid, LWA),
-             pin.getFrameJacobianTimeVariation(model, data, fid, LWA), index, offset)
-            for fid, index, offset in c._plan]
-    aug, rhs, rate, qdd = c._aug, c._rhs, c._zero_rate, np.empty(c.nv)
-    solve, momentum, gather = c._solve, kernels.momentum_rows, kernels.gather_task
-
-    def stage() -> np.ndarray:
-        momentum(ag, dag, v, rate, c.momentum_rows, aug, rhs)
-        for j, dj, index, offset in rows:
-            gather(j, dj, v, a, index, offset, aug, rhs)
-        if solve is None:
-            kernels.full_augmented(aug, rhs, qdd)
-        else:
-            solve(aug, rhs, c.nb, v, c._params, c._xref, qdd)
-        return qdd
-
-    return stage
+    """The full-order step's solve of its Equation, built beforehand (rows from Pinocchio)."""
+    eq = c.equation(q, v, a)
+    return lambda: c.solve(eq).qdd
 
 
 def _baseline_floor_gj(b: object, q: np.ndarray, v: np.ndarray) -> Callable[[], None]:

@@ -9,13 +9,14 @@ import pinocchio as pin
 import pytest
 
 import ffct
-from ffct import bench, kernels, spacecraft
+from ffct import bench, spacecraft
 from ffct.analysis import opcount
 from ffct.baselines import GeneralizedJacobianBaseline, mujoco_state
 from ffct.catalog import urdf_dir
 from ffct.cli import main
 from ffct.controllers import FullOrderController, SimplifiedController
 from ffct.errors import RobotFileError
+from ffct.solve import least_norm, lu_solve
 from ffct.tasks import endpoint_tasks
 
 CASES = [("planar-two-arm", "xy"), ("spacecraft-7dof", "position"), ("spacecraft-7dof", "pose"),
@@ -160,12 +161,11 @@ def test_timed_stages_compute_what_the_step_computes(name, kind):
     assert all(e < 1e-9 * max(1.0, float(np.abs(a).max())) * 1e3 for e in errors.values())
 
 
-def test_kernel_lu_is_reciprocal_pivot_elimination():
+def test_lu_solve_is_the_counted_elimination():
     rng = np.random.default_rng(0)
     a = rng.standard_normal((7, 7)) + 8 * np.eye(7)
     b = rng.standard_normal(7)
-    x = b.copy()
-    kernels.solve_square(a.copy(), x, np.empty(7, np.int64))
+    x, _ = lu_solve(a, b)
     counted = opcount.gaussian_elimination_solve(a, b, pivoting=True, reciprocal_pivots=True)
     assert np.allclose(x, counted.x, atol=1e-13)
     assert counted.ops == opcount.gaussian_elimination_count(7, reciprocal_pivots=True)
@@ -226,25 +226,20 @@ def test_least_norm_condition_number(m):
     rng = np.random.default_rng(m)
     a = rng.standard_normal((m, m + 2))
     r = rng.standard_normal(m)
-    x = np.empty(m + 2)
-    cond = kernels.solve_least_norm(a, r.copy(), 0.0, np.empty((m, m)), x)
+    x, cond = least_norm(a, r, 0.0)
     exact = np.sqrt(np.linalg.cond(a @ a.T, 1))
     assert np.allclose(a @ x, r, atol=1e-10) and np.allclose(x, np.linalg.pinv(a) @ r)
-    if m <= kernels.EXACT_NORM_MAX:  # computed exactly
-        assert cond == pytest.approx(exact, rel=1e-9)
-    else:  # Hager's estimate: a lower bound, usually close
-        assert exact / 3 <= cond <= exact * (1 + 1e-9)
+    assert cond == pytest.approx(exact, rel=1e-9)  # computed exactly, at every size
 
 
 @pytest.mark.parametrize(("m", "n"), [(1, 1), (3, 7), (6, 7), (5, 9), (7, 7)])
-def test_least_norm_count_is_what_the_kernel_does(m, n):
+def test_least_norm_count_is_what_the_solve_does(m, n):
     rng = np.random.default_rng(m * n)
     a = rng.standard_normal((m, n))
     b = rng.standard_normal(m)
     counted = opcount.least_norm_solve(a, b)
     assert counted.ops == opcount.least_norm_count(m, n) and counted.sqrt == m
-    x = np.empty(n)
-    kernels.solve_least_norm(a, b.copy(), 0.0, np.empty((m, m)), x)
+    x, _ = least_norm(a, b, 0.0)
     assert np.allclose(counted.x, x, atol=1e-12)
     assert opcount.paper_convention(opcount.least_norm_count(6, 7)) == 574
 

@@ -370,8 +370,8 @@ def test_redundancy_is_resolved_with_the_posture(systems, plants):
                      (CooperativeSimplifiedController, ref_simple)):
         res = cls(system, posture=posture).compute(q, v, a_des)
         np.testing.assert_allclose(res.qdd, ref, atol=1e-8 * max(1.0, np.abs(ref).max()))
-        rows = cls(system, posture=posture)._dense_rows(q, v, a_des)  # the dense path
-        for a_rows, b_rows in (rows.hard, rows.task):
+        eq = cls(system, posture=posture).equation(q, v, a_des)  # the rows it solved
+        for a_rows, b_rows in ((eq.hard.jacobian, eq.hard_rhs), (eq.task.jacobian, eq.task_rhs)):
             np.testing.assert_allclose(a_rows @ res.qdd, b_rows, atol=1e-8)
         other = cls(system, posture=Posture(kv=1.0)).compute(q, v, a_des)
         assert np.abs(other.qdd - res.qdd).max() > 1e-3  # the redundancy is real

@@ -17,7 +17,6 @@ from ffct.analysis.open_loop import (
 )
 from ffct.analysis.paper import PAPER_T_ENDPOINT, Convention, paper_case
 from ffct.controllers import (
-    Controller,
     FullOrderController,
     KnownBodyAccelerationController,
     Limits,
@@ -233,31 +232,38 @@ def test_closed_form_of_redundant_and_damped_full_order(sc7, seed):
         np.testing.assert_allclose(fd.f_nl, cf.f_nl, atol=1e-10)
 
 
-class HalfGainController(Controller):
+class HalfGainController(SimplifiedController):
     """A user controller: the simplified one asked for half the desired acceleration."""
 
     name = "half-gain"
 
-    def __init__(self, robot, tasks):
-        super().__init__(robot, tasks)
-        self.inner = SimplifiedController(robot, tasks)
-
-    def _accelerations(self, q, v, desired):
-        return self.inner._accelerations(q, v, 0.5 * desired)
-
-    def _dense_rows(self, q, v, desired):
-        return self.inner._dense_rows(q, v, 0.5 * desired)
+    def equation(self, q, v, desired, **inputs):
+        return super().equation(q, v, 0.5 * desired, **inputs)
 
 
-def test_any_controller_works_by_forward_dynamics_but_has_no_closed_form(planar):
+class TorqueScalingController(SimplifiedController):
+    """A user controller whose torques are not RNEA at its plan."""
+
+    name = "torque-scaling"
+
+    def _finish(self, force, qdd, eq):
+        return super()._finish(0.5 * force, qdd, eq)
+
+
+def test_any_controller_works_by_forward_dynamics_and_equations_give_closed_forms(planar):
     tasks = endpoint_tasks(planar)
     q, v = random_state(planar, np.random.default_rng(8))
     half = open_loop_error(HalfGainController(planar, tasks), None, q, v)
     full = open_loop_error(SimplifiedController(planar, tasks), None, q, v)
     np.testing.assert_allclose(half.T, 0.5 * full.T, atol=1e-12)
     np.testing.assert_allclose(half.f_nl, full.f_nl, atol=1e-12)
+    closed = closed_form_error(HalfGainController(planar, tasks), None, q, v)
+    np.testing.assert_allclose(closed.T, half.T, atol=1e-12)
+    np.testing.assert_allclose(closed.f_nl, half.f_nl, atol=1e-12)
+    scaled = open_loop_error(TorqueScalingController(planar, tasks), None, q, v)
+    assert np.abs(scaled.T - full.T).max() > 0.1
     with pytest.raises(ClosedFormUnavailableError, match="closed forms exist for"):
-        closed_form_error(HalfGainController(planar, tasks), None, q, v)
+        closed_form_error(TorqueScalingController(planar, tasks), None, q, v)
 
 
 def test_block_lists_frames_on_a_bad_name():

@@ -18,9 +18,9 @@ This module computes both exactly, two independent ways:
   :class:`~ffct.simulation.plant.Plant`, and any ``measure(q, v, qdd)`` (default:
   the controller's endpoint tasks measured on the plant's robot; an object
   acceleration for a cooperative task).
-- :func:`closed_form_error`: from the mass-matrix blocks, for the endpoint tasks of
-  the simplified family (simplified, known body acceleration, velocity-neglecting
-  ablation), the fixed-base and the full-order controllers.
+- :func:`closed_form_error`: from the mass-matrix blocks and the controller's own
+  Equation (affine in ``a_des``), for any controller whose torques are RNEA at its
+  plan (the simplified family, fixed-base, full-order) and any task type.
 
 Closed form (derived here; the paper gives none). The controller plans
 ``qdd^ = P a_des + p`` on its model (hats) and applies the joint rows of inverse
@@ -62,14 +62,12 @@ import numpy as np
 import pinocchio as pin
 
 from ffct.controllers.base import Controller
-from ffct.controllers.fixed_base import FixedBaseController
-from ffct.controllers.full_order import FullOrderController
-from ffct.controllers.simplified import SimplifiedController, VelocityNeglectingController
 from ffct.errors import ClosedFormUnavailableError, ConfigurationError, NotAffineError
 from ffct.feedback import PAPER_KP, PAPER_KV
 from ffct.robot import Robot
 from ffct.simulation.plant import FreeFloatingPlant, Plant
-from ffct.tasks import LWA, BoundEndpointTask
+from ffct.solve import check_condition
+from ffct.tasks import LWA, BoundEndpointTask, stacked_rows
 
 __all__ = [
     "ClosedLoopPrediction",
@@ -321,84 +319,41 @@ def _mass_matrix(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
     return np.triu(mass) + np.triu(mass, 1).T
 
 
-def _task_rows(robot: Robot, tasks: Sequence[BoundEndpointTask], q: np.ndarray,
-               v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Task Jacobian (m, nv) and drift ``J-dot v`` (classical, zero qdd), LWA, on ``robot``."""
-    model = robot.model
-    data = model.createData()
-    pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
-    pin.computeJointJacobians(model, data, q)
-    jac, drift = [], []
-    for t in tasks:
-        fid = robot.frame_id(t.task.frame)
-        rows = list(t.rows)
-        jac.append(pin.getFrameJacobian(model, data, fid, LWA)[rows])
-        drift.append(pin.getFrameClassicalAcceleration(model, data, fid, LWA).vector[rows])
-    return np.vstack(jac), np.concatenate(drift)
-
-
 def _planned_acceleration(controller: Controller, q: np.ndarray, v: np.ndarray,
                           kwargs: Mapping[str, np.ndarray | None]) -> tuple[
                               np.ndarray, np.ndarray, np.ndarray]:
     """The controller's plan as an affine map ``qdd^ = P a_des + p``, and its velocity.
 
-    Returns ``(P (nv, m), p (nv,), v_model (nv,))``, on the controller's own model.
+    From the controller's own Equation (:meth:`~ffct.controllers.base.Controller.equation`
+    and its solve), which is affine in ``a_des``: ``p`` is the plan at ``a_des = 0``
+    and column ``j`` of ``P`` the plan at ``e_j`` minus ``p``. Returns
+    ``(P (nv, m), p (nv,), v_model (nv,))``, on the controller's own model.
+
+    Raises:
+        ClosedFormUnavailableError: A controller whose torques are not RNEA at its plan.
+        SingularConfigurationError: The controller's Equation is singular.
     """
-    robot, nb, nv, m = controller.robot, controller.nb, controller.nv, controller.task_dim
-    v_model = v.copy()
-    if isinstance(controller, VelocityNeglectingController):
-        v_model[:nb] = 0.0  # the ablation: drift and RNEA see the body at rest
-    jac, drift = _task_rows(robot, controller.tasks, q, v_model)
-    p_mat = np.zeros((nv, m))
-    p_vec = np.zeros(nv)
-    posture = controller.posture
-    kp = float(posture.kp) if posture.q_ref is not None else 0.0
-    xref = pin.difference(robot.model, q, posture.q_ref) if kp else np.zeros(nv)
-    posture_accel = kp * xref - float(posture.kv) * v_model  # the redundancy objective
-    d2 = controller.damping ** 2
-    if isinstance(controller, FullOrderController):
-        rate = kwargs.get("momentum_rate")
-        rate = np.zeros(nb) if rate is None else np.asarray(rate, dtype=float)
-        data = robot.model.createData()
-        pin.computeCentroidalMapTimeVariation(robot.model, data, q, v_model)
-        rows = list(controller.momentum_rows)
-        aug = np.vstack([data.Ag[rows], jac])  # Eq. (7): momentum rows over endpoint rows
-        rhs = np.concatenate([rate - (data.dAg @ v_model)[rows], -drift])
-        select = np.vstack([np.zeros((nb, m)), np.eye(m)])  # where a_des enters
-        if aug.shape[0] == nv and d2 == 0.0:  # Eq. (8): the square augmented Jacobian
-            p_mat[:] = np.linalg.solve(aug, select)
-            p_vec[:] = np.linalg.solve(aug, rhs)
-            return p_mat, p_vec, v_model
-        # redundant or damped: closest to the posture acceleration on the joint columns
-        # (body columns free), momentum rows exact, task rows exact or soft (1 / damping^2)
-        weight = np.diag(np.r_[np.zeros(nb), np.ones(nv - nb)])
-        soft = np.diag(np.r_[np.zeros(nb), np.full(m, d2)])
-        kkt = np.block([[weight, aug.T], [aug, -soft]])
-        inv = np.linalg.inv(kkt)
-        p_mat[:] = inv[:nv, nv:] @ select
-        p_vec[:] = inv[:nv, :nv] @ (weight @ posture_accel) + inv[:nv, nv:] @ rhs
-        return p_mat, p_vec, v_model
-    if isinstance(controller, SimplifiedController):
-        used = sorted({c for t in controller.tasks for c in t.columns})
-        body_accel = kwargs.get("body_accel", getattr(controller, "body_accel", None))
-    elif isinstance(controller, FixedBaseController):
-        used, body_accel = list(range(nv)), None
-    else:
+    if type(controller)._finish is not Controller._finish:
         raise ClosedFormUnavailableError(
-            controller.name, "closed forms exist for SimplifiedController and its "
-            "variants, FixedBaseController and FullOrderController; use open_loop_error")
-    qdd_b = np.zeros(nb) if body_accel is None else np.asarray(body_accel, dtype=float)
-    jm, jb = jac[:, used], jac[:, :nb]
-    if jm.shape[0] == jm.shape[1] and d2 == 0.0:
-        gain = np.linalg.inv(jm)  # Eq. (12): J^-1 on the arm columns
-    else:  # least norm, closest to the posture acceleration (or damped least squares)
-        gain = jm.T @ np.linalg.inv(jm @ jm.T + d2 * np.eye(jm.shape[0]))
-    x0 = posture_accel[used]
-    unused = np.setdiff1d(np.arange(nb, nv), used)
-    p_mat[used] = gain
-    p_vec[:nb] = qdd_b  # Eq. (9) (zero) or Eq. (13) (known)
-    p_vec[used] = gain @ (-drift - jb @ qdd_b) + x0 - gain @ (jm @ x0)
-    p_vec[unused] = posture_accel[unused]
+            controller.name, "closed forms exist for controllers whose torques are RNEA at "
+            "the plan of their Equation (Controller.equation); use open_loop_error")
+    if kwargs:
+        controller._check_inputs(dict(kwargs))
+    m = controller.task_dim
+
+    def plan(a_des: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        eq = controller.equation(q, v, a_des, **kwargs)
+        sol = controller.solve(eq)
+        if not (sol.cond <= controller.cond_limit or (controller.damping
+                                                       and math.isfinite(sol.cond))):
+            check_condition(sol.cond, controller.cond_limit,
+                            f"{controller.name} controller: {controller.matrix_name}")
+        return sol.qdd, eq.v_model
+
+    p_vec, v_model = plan(np.zeros(m))
+    eye = np.eye(m)
+    p_mat = np.column_stack([plan(eye[j])[0] - p_vec for j in range(m)]) if m else \
+        np.zeros((controller.nv, 0))
     return p_mat, p_vec, v_model
 
 
@@ -410,16 +365,17 @@ def closed_form_error(
     *,
     compute_kwargs: Mapping[str, np.ndarray | None] | None = None,
 ) -> OpenLoopError:
-    """``T`` and ``f_NL`` of an endpoint controller from the mass-matrix blocks (Eq. 14).
+    """``T`` and ``f_NL`` of a controller's tasks from the mass-matrix blocks (Eq. 14).
 
     See the module docstring for the derivation. The plant is free-floating (no body
-    force) or fixed-base, with the controller's kinematics and its own masses.
+    force) or fixed-base, with the controller's kinematics and its own masses. The
+    plan comes from the controller's Equation, so any task type works; the tasks
+    are measured on the plant's robot.
 
     Args:
-        controller: A :class:`~ffct.controllers.simplified.SimplifiedController` (or a
-            variant), a :class:`~ffct.controllers.fixed_base.FixedBaseController`, or
-            a :class:`~ffct.controllers.full_order.FullOrderController` (square: Eq. 8;
-            redundant or damped: its KKT form); without limits.
+        controller: A controller whose torques are RNEA at its plan (the simplified
+            family, fixed-base, full-order; not the cooperative ones, whose torques
+            include the grasp wrenches); without limits.
         plant: The true robot, or a plant (its ``robot`` is used); ``None`` for the
             controller's own model.
         q: Configuration (nq,).
@@ -428,10 +384,12 @@ def closed_form_error(
             ``momentum_rate``).
 
     Returns:
-        The open-loop error of the controller's endpoint tasks, ``method="closed-form"``.
+        The open-loop error of the controller's tasks, ``method="closed-form"``.
 
     Raises:
-        ClosedFormUnavailableError: Another controller type, or one with limits.
+        ClosedFormUnavailableError: A controller with limits, or one whose torques are
+            not RNEA at its plan.
+        SingularConfigurationError: The controller's Equation is singular.
     """
     if controller.limits is not None:
         raise ClosedFormUnavailableError(controller.name, "a controller with limits solves a "
@@ -453,7 +411,8 @@ def closed_form_error(
     data = true.model.createData()
     mass = _mass_matrix(true.model, data, q)
     bias = pin.nonLinearEffects(true.model, data, q, v)
-    jac, drift = _task_rows(true, controller.tasks, q, v)
+    rows = stacked_rows(true, controller.tasks, q, v)
+    jac, drift = rows.jacobian, rows.drift
     mbb, mbm, mmb, mmm = mass[:nb, :nb], mass[:nb, nb:], mass[nb:, :nb], mass[nb:, nb:]
     jb, jm = jac[:, :nb], jac[:, nb:]
     hb, hm = bias[:nb], bias[nb:]

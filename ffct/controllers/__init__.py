@@ -1,15 +1,18 @@
-"""Computed-torque controllers: full-order, simplified and their variants.
+"""Computed-torque controllers: which rows, which columns, one solve, RNEA.
 
 All share one call per control step, ``compute(q, v, desired_accel) ->
-ControlResult``. :data:`CONTROLLERS` maps the names the CLI and reports use to the
-classes; :func:`make_controller` builds one by name.
+ControlResult`` (:class:`~ffct.controllers.base.Controller`). :data:`CONTROLLERS`
+maps the names the CLI and reports use to factories; :func:`make_controller` builds
+one by name.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
+from functools import partial
+from types import MappingProxyType
 
-from ffct.controllers.base import Controller, ControlResult, DenseRows, Limits, Posture, TaskState
+from ffct.controllers.base import Controller, ControlResult, Limits, Posture, TaskState
 from ffct.controllers.cooperative import (
     COOPERATIVE_CONTROLLERS,
     CooperativeFullOrderController,
@@ -25,32 +28,30 @@ from ffct.controllers.simplified import (
 )
 from ffct.errors import TaskError
 from ffct.robot import Robot
-from ffct.tasks import EndpointTask
+from ffct.tasks import Task
 
-CONTROLLERS: dict[str, type[Controller]] = {
+#: Controller factories by name: ``CONTROLLERS[name](robot, tasks, **options)``.
+CONTROLLERS: Mapping[str, Callable[..., Controller]] = MappingProxyType({
     "full": FullOrderController,
     "simplified": SimplifiedController,
     "known-body-accel": KnownBodyAccelerationController,
     "no-body-velocity": VelocityNeglectingController,
     "fixed-base": FixedBaseController,
-}
+    "full-structured": partial(FullOrderController, method="structured"),
+})
 
 
-def make_controller(name: str, robot: Robot, tasks: Sequence[EndpointTask],
+def make_controller(name: str, robot: Robot, tasks: Sequence[Task],
                     **kwargs: object) -> Controller:
     """Build the controller called ``name`` (see :data:`CONTROLLERS`).
-
-    ``"full-structured"`` is the full-order controller with ``method="structured"``.
 
     Raises:
         TaskError: Unknown name (the message lists the valid ones).
     """
-    if name == "full-structured":
-        return FullOrderController(robot, tasks, method="structured", **kwargs)  # type: ignore[arg-type]
     if name not in CONTROLLERS:
         raise TaskError(f"unknown controller {name!r}; controllers are: "
-                        f"{', '.join([*CONTROLLERS, 'full-structured'])}")
-    return CONTROLLERS[name](robot, tasks, **kwargs)  # type: ignore[arg-type]
+                        f"{', '.join(CONTROLLERS)}")
+    return CONTROLLERS[name](robot, tasks, **kwargs)
 
 
 __all__ = [
@@ -61,7 +62,6 @@ __all__ = [
     "CooperativeFullOrderController",
     "CooperativeResult",
     "CooperativeSimplifiedController",
-    "DenseRows",
     "FixedBaseController",
     "FullOrderController",
     "KnownBodyAccelerationController",

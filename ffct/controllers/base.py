@@ -1,18 +1,33 @@
-"""The controller base: shared validation, RNEA and result packaging.
+"""The controller base: rows -> one solve -> RNEA.
 
-Every controller solves one linear system for accelerations, then calls inverse
-dynamics (``pin.rnea``) with them (DESIGN.md). Subclasses implement only
-:meth:`Controller._accelerations`: build rows, solve. This base validates the task
-set when the controller is built, owns the ``pin.Data`` and buffers, runs RNEA and
-turns bad input into :class:`~ffct.errors.ConfigurationError` without paying for
-checks on the happy path: Pinocchio checks sizes, and a non-finite input shows up
-as a NaN condition estimate from the solve kernel, which triggers the diagnosis.
+Every controller computes one step the same way (DESIGN.md)::
+
+    compute(q, v, a_des):
+        kinematics once                       (_kinematics: one Pinocchio pass)
+        eq = equation(q, v, a_des)            (the rows it stacks, the columns it solves for)
+        qdd = solve(eq)                       (ffct.solve; a proxsuite QP with limits)
+        generalized force = rnea(q, v_model, qdd)
+
+A controller is only a choice of rows and columns, made in one place,
+:meth:`Controller.equation`, from two attributes:
+
+- ``momentum_rows`` (non-empty for the full-order controller, Eqs. 6-8): the system's
+  momentum-rate rows are stacked on the task rows, and every column is solved for;
+- ``solves_body`` (False for the simplified controller, Eqs. 9-12): the body columns
+  are not solved for but fixed at the assumed body acceleration,
+  :meth:`Controller._body_acceleration` (zero: Eq. 9; known: Eq. 13), while the
+  body velocity stays in the drifts and in RNEA (Eq. 11).
+
+Cooperative controllers add closure rows to the hard rows (:meth:`_constraint_rows`)
+and distribute the grasp wrenches after RNEA (:meth:`_finish`). The QP path (limits)
+solves the same Equation. Bad input becomes :class:`~ffct.errors.ConfigurationError`
+without checks on the happy path: Pinocchio checks sizes, and a non-finite input shows
+up as a NaN condition number, which triggers the diagnosis.
 """
 
 from __future__ import annotations
 
 import math
-from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -21,10 +36,31 @@ import pinocchio as pin
 
 from ffct.errors import ConfigurationError, FfctError, TaskError
 from ffct.robot import Robot
-from ffct.solve import COND_LIMIT, QPSolve, check_condition
-from ffct.tasks import LWA, BoundEndpointTask, EndpointTask, bind_tasks
+from ffct.solve import (
+    COND_LIMIT,
+    Equation,
+    EquationQP,
+    Solution,
+    Structure,
+    check_condition,
+    solve_equation,
+)
+from ffct.tasks import (
+    PLANAR_ROWS,
+    BoundTask,
+    Rows,
+    Task,
+    TaskState,
+    bind_tasks,
+    extra_kinematics,
+    kinematics_needed,
+    row_index,
+    state_kinematics,
+)
 
-_rnea = pin.rnea
+__all__ = ["ControlResult", "Controller", "Limits", "Posture", "TaskState"]
+
+_F64 = np.dtype(np.float64)
 
 
 @dataclass(frozen=True, slots=True)
@@ -54,7 +90,8 @@ class ControlResult:
 
         The wrench the plan needs on the body from outside: the full-order
         controller makes it equal the commanded external wrench (zero without
-        thrusters); the simplified one leaves a residual that it ignores (Eq. 12).
+        thrusters; with ``thrusters=True`` it is the thrusters' wrench); the
+        simplified one leaves a residual that it ignores (Eq. 12).
         """
         return self.generalized_force[: self.body_nv]
 
@@ -67,25 +104,6 @@ class ControlResult:
         out = self.generalized_force.copy()
         out[: self.body_nv] = 0.0 if body_wrench is None else body_wrench
         return out
-
-
-# ControlResult's generated frozen __init__ sets each field through
-# object.__setattr__ (~0.4 us for three fields); the hot path sets the slots
-# directly through their descriptors instead (~0.25 us). Same object, same class.
-_new_result = object.__new__
-_set_force = ControlResult.generalized_force.__set__  # type: ignore[attr-defined]
-_set_qdd = ControlResult.qdd.__set__  # type: ignore[attr-defined]
-_set_body_nv = ControlResult.body_nv.__set__  # type: ignore[attr-defined]
-_F64 = np.dtype(np.float64)
-
-
-def _result(force: np.ndarray, qdd: np.ndarray, body_nv: int) -> ControlResult:
-    """``ControlResult(force, qdd, body_nv)``, built without the dataclass __init__."""
-    r = _new_result(ControlResult)
-    _set_force(r, force)
-    _set_qdd(r, qdd)
-    _set_body_nv(r, body_nv)
-    return r
 
 
 @dataclass(frozen=True)
@@ -107,7 +125,6 @@ class Posture:
     kv: float = 2.0
 
 
-
 @dataclass(frozen=True)
 class Limits:
     """Joint acceleration and torque limits, enforced with a proxsuite QP.
@@ -122,7 +139,7 @@ class Limits:
         accel: Joint acceleration bound(s) [rad/s^2 or m/s^2], scalar or one per joint.
         torque: Joint torque bound(s) [N m or N], scalar, one per joint, or "model"
             for the URDF's effort limits.
-        soft_tasks: Task rows become a weighted objective (momentum rows stay exact).
+        soft_tasks: Task rows become a weighted objective (hard rows stay exact).
         task_weight: Weight of the task error (against 1 for the posture objective).
     """
 
@@ -132,18 +149,44 @@ class Limits:
     task_weight: float = 1e4
 
 
-class Controller(ABC):
+def _stack(rows: list[Rows], nv: int) -> Rows:
+    """Rows stacked in order (one source: as is)."""
+    if len(rows) == 1:
+        return rows[0]
+    m = sum(r.drift.shape[0] for r in rows)
+    jac, drift = np.empty((m, nv)), np.empty(m)
+    i = 0
+    for r in rows:
+        k = r.drift.shape[0]
+        jac[i: i + k] = r.jacobian
+        drift[i: i + k] = r.drift
+        i += k
+    return Rows(jac, drift)
+
+
+def _frozen_zeros(n: int) -> np.ndarray:
+    z = np.zeros(n)
+    z.setflags(write=False)
+    return z
+
+
+class Controller:
     """Computed-torque controller: ``compute(q, v, desired_accel) -> ControlResult``.
+
+    This base is the fixed-base form (task rows over every column, Eqs. 1-5);
+    subclasses choose rows and columns through ``momentum_rows`` and ``solves_body``
+    (module docstring), read in one place, :meth:`equation`.
 
     Args:
         robot: The controller's model of the robot (it may differ from the plant's).
-        tasks: Endpoint tasks; ``desired_accel`` stacks their rows in this order.
+        tasks: Tasks (:mod:`ffct.tasks`); ``desired_accel`` stacks their rows in this
+            order.
         damping: Damped-least-squares factor for the task rows (0: exact, and raise
             :class:`~ffct.errors.SingularConfigurationError` near singularities).
         posture: Secondary objective for redundant task sets (default: damp joint
             velocities with kv = 2 1/s).
-        cond_limit: Largest accepted condition number of a solved matrix (1-norm
-            estimate; the momentum rows are in [kg], the task rows in [m]).
+        cond_limit: Largest accepted condition number of a solved matrix (1-norm;
+            the momentum rows are in [kg], the task rows in [m]).
         limits: Joint acceleration and torque limits (solved as a QP).
 
     Raises:
@@ -154,10 +197,20 @@ class Controller(ABC):
     name: str = "controller"
     #: What the solved matrix is called in error messages.
     matrix_name: str = "Jacobian"
+    #: Keyword inputs of :meth:`compute` this controller takes.
+    inputs: tuple[str, ...] = ()
+    #: Rows of the 6D momentum rate stacked as hard rows (empty: none).
+    momentum_rows: tuple[int, ...] = ()
+    #: Whether the body columns are solved for (else fixed at _body_acceleration).
+    solves_body: bool = True
+    #: Whether the drifts and RNEA see the body at rest (the ablation).
+    neglects_body_velocity: bool = False
+    #: Whether the structured algorithm eliminates the body columns.
+    structured: bool = False
 
-    def __init__(self, robot: Robot, tasks: Sequence[EndpointTask] | EndpointTask, *,
-                 damping: float = 0.0, posture: Posture | None = None,
-                 cond_limit: float = COND_LIMIT, limits: Limits | None = None) -> None:
+    def __init__(self, robot: Robot, tasks: Sequence[Task] | Task, *, damping: float = 0.0,
+                 posture: Posture | None = None, cond_limit: float = COND_LIMIT,
+                 limits: Limits | None = None) -> None:
         if not isinstance(robot, Robot):
             raise TaskError(f"expected an ffct.Robot, got {type(robot).__name__}")
         if not (math.isfinite(damping) and damping >= 0.0):
@@ -167,15 +220,13 @@ class Controller(ABC):
         self.robot = robot
         self.model: pin.Model = robot.model
         self.data: pin.Data = robot.model.createData()
-        self.tasks: tuple[BoundEndpointTask, ...] = bind_tasks(robot, tasks)
+        self.tasks: tuple[BoundTask, ...] = bind_tasks(robot, tasks)
         self.damping = float(damping)
-        self.damping2 = self.damping ** 2
         self.posture = posture if posture is not None else Posture()
         if self.posture.q_ref is not None:
             robot.check_q(self.posture.q_ref, "posture.q_ref")
         self._kp = float(self.posture.kp) if self.posture.q_ref is not None else 0.0
         self._kv = float(self.posture.kv)
-        self._params = np.array([self.damping2, self._kp, self._kv])  # kernels' scalars
         self.cond_limit = float(cond_limit)
         self.nv = robot.nv
         self.nb = robot.body_nv
@@ -184,58 +235,210 @@ class Controller(ABC):
         self.task_slices = tuple(slice(int(a), int(b)) for a, b in zip(offsets[:-1], offsets[1:],
                                                                        strict=True))
         self._desired_shape = (self.task_dim,)
-        self._xref = np.zeros(self.nv)  # posture error, stays zero without q_ref
+        self._needs = kinematics_needed(self.tasks)
+        self._zero = _frozen_zeros(self.nv)
+        self._no_rows = Rows(np.zeros((0, self.nv)), np.zeros(0))
         self.limits = limits
-        self._qp = None
+        self._qp: EquationQP | None = None
         if limits is not None:
             self._qp_bounds = self._limit_arrays(limits)
+        self._check_tasks()
+        self._setup()
+
+    def _check_tasks(self) -> None:
+        """Raise :class:`~ffct.errors.TaskError` for a task set this controller cannot solve."""
+        if self.task_dim > self.nv:
+            raise TaskError(f"{self.name} Jacobian: over-determined, {self.task_dim} task rows "
+                            f"for {self.nv} columns")
+
+    def _constraint_count(self) -> int:
+        """Number of hard rows after the momentum rows (:meth:`_constraint_rows`)."""
+        return 0
+
+    def _setup(self) -> None:
+        """Build the column structure and the QP, from the choices of rows and columns."""
+        nb, nv = self.nb, self.nv
+        self.n_momentum = len(self.momentum_rows)
+        self._momentum_sel = row_index(self.momentum_rows) if self.momentum_rows else None
+        self.n_hard = self.n_momentum + self._constraint_count()
+        self._zero_hard = _frozen_zeros(self.n_hard)
+        free = range(nv) if self.solves_body else range(nb, nv)
+        weights = np.ones(nv)
+        if self.momentum_rows:
+            weights[:nb] = 0.0  # the momentum rows determine the body: no posture on it
+        self.structure = Structure.build(nv, free, weights, self.n_momentum, self._blocks(free))
+        self.redundant = any(b.redundant for b in self.structure.blocks)
+        if self.limits is not None:
+            accel, torque = self._qp_bounds
+            self._qp = EquationQP(np.r_[np.full(nb, np.inf), accel], torque,
+                                  self.limits.soft_tasks, self.limits.task_weight,
+                                  f"{self.name} controller QP")
+
+    def _blocks(self, free: Sequence[int]) -> list[tuple[Sequence[int], Sequence[int],
+                                                         Sequence[int]]]:
+        """Independent blocks ``(hard rows, task rows, columns)``: here one of everything."""
+        return [(range(self.n_hard), range(self.task_dim), free)]
 
     @property
     def task_labels(self) -> tuple[str, ...]:
         """Labels of the tasks, in the order of the rows of ``desired_accel``."""
         return tuple(t.label for t in self.tasks)
 
+    # ---------------------------------------------------------------- one step
     def compute(self, q: np.ndarray, v: np.ndarray, desired_accel: np.ndarray,
-                **kwargs: np.ndarray | None) -> ControlResult:
-        """One control step: planned accelerations, then torques by RNEA.
+                **inputs: np.ndarray | None) -> ControlResult:
+        """One control step: rows, one solve, then torques by RNEA.
 
         Args:
-            q: Configuration (nq,).
+            q: Configuration (nq,), any array-like.
             v: Generalized velocity (nv,).
-            desired_accel: Desired task accelerations, the tasks' rows stacked,
-                LOCAL_WORLD_ALIGNED [m/s^2, rad/s^2].
-            **kwargs: Controller-specific inputs (``momentum_rate`` for the full-order
-                controller, ``body_accel`` for the known-body-acceleration one).
+            desired_accel: Desired task accelerations, the tasks' rows stacked [m/s^2,
+                rad/s^2] (LOCAL_WORLD_ALIGNED for frame tasks).
+            **inputs: Controller-specific inputs (:attr:`inputs`: ``momentum_rate`` for
+                the full-order controller, ``body_accel`` for the simplified ones).
 
         Raises:
-            ConfigurationError: Wrong sizes, NaN or infinite inputs.
+            ConfigurationError: Wrong sizes, NaN or infinite inputs, unknown inputs.
             SingularConfigurationError: A (nearly) singular Jacobian equation.
             InfeasibleError: Limits that the tasks cannot meet (with ``limits``).
         """
         a = desired_accel
         if type(a) is not np.ndarray or a.dtype is not _F64 or a.shape != self._desired_shape:
             a = self._desired_array(a)
+        if inputs:
+            self._check_inputs(inputs)
         try:
-            if self._kp:
-                self._xref[:] = pin.difference(self.model, q, self.posture.q_ref)
-            if self.limits is not None:
-                qdd, v_model = self._accelerations_qp(q, v, a, **kwargs)
+            if type(q) is not np.ndarray or q.dtype is not _F64:
+                q = np.asarray(q, dtype=float)
+            if type(v) is not np.ndarray or v.dtype is not _F64:
+                v = np.asarray(v, dtype=float)
+            eq = self.equation(q, v, a, **inputs)
+            if self._qp is None:
+                sol = self.solve(eq)
+                if not sol.cond <= self.cond_limit:
+                    self._condition_failed(sol.cond, q, v, a, inputs)
+                qdd = sol.qdd
             else:
-                qdd, v_model, cond = (self._accelerations(q, v, a, **kwargs) if kwargs
-                                      else self._accelerations(q, v, a))
-                if not cond <= self.cond_limit:
-                    self._condition_failed(cond, q, v, a, kwargs)
-            force = _rnea(self.model, self.data, q, v_model, qdd)
+                qdd = self._qp(eq, self._torque_rows(q, eq.v_model))
+            force = pin.rnea(self.model, self.data, q, eq.v_model, qdd)
         except FfctError:
             raise
         except (ValueError, TypeError, RuntimeError, IndexError) as exc:
-            self._diagnose(q, v, a, kwargs)
-            raise ConfigurationError("inputs", str(exc)) from None
-        return _result(force, qdd, self.nb)
+            self._diagnose(q, v, a, inputs)
+            lines = str(exc).strip().splitlines() or [type(exc).__name__]
+            reason = ("Pinocchio rejected the argument types" if lines[0].startswith(
+                "Python argument types") else lines[0])
+            raise ConfigurationError("inputs", reason) from None
+        return self._finish(force, qdd, eq)
+
+    def equation(self, q: np.ndarray, v: np.ndarray, desired: np.ndarray,
+                 momentum_rate: np.ndarray | None = None,
+                 body_accel: np.ndarray | None = None) -> Equation:
+        """The rows this controller stacks and the columns it solves for, at ``(q, v)``.
+
+        The one place where the full-order controller (Eq. 8) and the simplified one
+        (Eq. 12) differ: the momentum-rate rows and the body columns.
+
+        Args:
+            q: Configuration (nq,).
+            v: Velocity (nv,).
+            desired: Desired task accelerations (task_dim,).
+            momentum_rate: Commanded momentum rate (full order; default 0).
+            body_accel: Known body acceleration this step (simplified, Eq. 13).
+        """
+        v_model = self._model_velocity(v)
+        self._kinematics(q, v_model)
+        task = _stack([t.compute(self.data) for t in self.tasks], self.nv)
+        hard, target = [], self._zero_hard
+        if self.momentum_rows:  # Eq. (7): the momentum-rate rows h-dot = A_g qdd + A_g-dot v
+            hard.append(Rows(self.data.Ag[self._momentum_sel],
+                             self.data.dhg.vector[self._momentum_sel]))
+            if momentum_rate is not None:
+                target = np.zeros(self.n_hard)
+                target[: self.n_momentum] = self._momentum_rate(momentum_rate)
+        constraint = self._constraint_rows()
+        if constraint is not None:  # closed chains: exact closure rows
+            hard.append(constraint)
+        fixed = self._zero
+        if not self.solves_body:  # Eq. (9) or (13): the body acceleration is assumed
+            fixed = np.zeros(self.nv)
+            fixed[: self.nb] = (self._body_acceleration(q, v) if body_accel is None
+                                else self._checked_body_accel(body_accel))
+        x0 = np.zeros(self.nv)  # the posture target on the joint columns
+        nb = self.nb
+        x0[nb:] = -self._kv * v_model[nb:]
+        if self._kp:
+            x0[nb:] += self._kp * pin.difference(self.model, q, self.posture.q_ref)[nb:]
+        return Equation(self.structure, _stack(hard, self.nv) if hard else self._no_rows,
+                        target, task, desired, fixed, x0, v_model)
+
+    def solve(self, eq: Equation) -> Solution:
+        """The reference solve of an Equation this controller built (no limits)."""
+        return solve_equation(eq, self.damping, self.structured)
+
+    # ---------------------------------------------------------------- the model's parts
+    def _kinematics(self, q: np.ndarray, v_model: np.ndarray) -> None:
+        """The step's one kinematics pass: every row reads ``self.data`` afterwards."""
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, q, v_model, self._zero)  # drifts: qdd = 0
+        if self.momentum_rows:
+            pin.computeCentroidalMap(model, data, q)  # A_g, and the joint Jacobians
+            pin.computeCentroidalMomentumTimeVariation(model, data)  # A_g-dot v at qdd = 0
+        else:
+            pin.computeJointJacobians(model, data)
+        if self._needs:
+            extra_kinematics(model, data, self._needs)
+
+    def _model_velocity(self, v: np.ndarray) -> np.ndarray:
+        """The velocity the rows and RNEA use: v, or v with the body at rest (ablation)."""
+        if not self.neglects_body_velocity:
+            return v
+        v_model = v.copy()
+        v_model[: self.nb] = 0.0
+        return v_model
+
+    def _body_acceleration(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """The assumed body block of qdd where the body columns are fixed: zero (Eq. 9)."""
+        return self._zero[: self.nb]
+
+    def _constraint_rows(self) -> Rows | None:
+        """Hard rows after the momentum rows (closure rows of a closed chain); none here."""
+        return None
+
+    def _finish(self, force: np.ndarray, qdd: np.ndarray, eq: Equation) -> ControlResult:
+        """The step's result from RNEA's generalized force (``self.data`` after RNEA)."""
+        return ControlResult(force, qdd, self.nb)
+
+    # ---------------------------------------------------------------- inputs
+    def _momentum_rate(self, momentum_rate: object) -> np.ndarray:
+        rate = np.asarray(momentum_rate, dtype=float)
+        if rate.shape != (self.n_momentum,):
+            raise ConfigurationError("momentum_rate", f"expected shape ({self.n_momentum},) "
+                                     "(linear, then angular, about the centre of mass, world "
+                                     f"axes), got {rate.shape}")
+        return rate
+
+    def _checked_body_accel(self, body_accel: object) -> np.ndarray:
+        ba = np.asarray(body_accel, dtype=float)
+        if ba.shape != (self.nb,):
+            raise ConfigurationError("body_accel", f"expected shape ({self.nb},), got "
+                                     f"{ba.shape}")
+        return ba
+
+    def _check_inputs(self, inputs: dict) -> None:
+        for key in inputs:
+            if key not in self.inputs:
+                valid = ", ".join(self.inputs) or "none"
+                raise ConfigurationError(key, f"the {self.name} controller takes no {key!r} "
+                                         f"input; its inputs are: {valid}")
 
     def _desired_array(self, desired_accel: object) -> np.ndarray:
         """``desired_accel`` as a float64 array of the task shape, or raise."""
-        a = np.asarray(desired_accel, dtype=float)
+        try:
+            a = np.asarray(desired_accel, dtype=float)
+        except (TypeError, ValueError):
+            raise ConfigurationError("desired_accel", f"expected numbers, got "
+                                     f"{desired_accel!r}") from None
         if a.shape != self._desired_shape:
             raise ConfigurationError(
                 "desired_accel", f"expected shape {self._desired_shape} (tasks "
@@ -247,7 +450,7 @@ class Controller(ABC):
         if math.isnan(cond):
             self._diagnose(q, v, a, extra)
             raise FfctError(f"{self.name}: the solve produced NaN for finite inputs")
-        if self.damping2 and math.isfinite(cond):
+        if self.damping and math.isfinite(cond):
             return  # damped least squares: ill-conditioning is what damping is for
         check_condition(cond, self.cond_limit, f"{self.name} controller: {self.matrix_name}")
 
@@ -263,17 +466,7 @@ class Controller(ABC):
             if value is not None and not np.all(np.isfinite(np.asarray(value, float))):
                 raise ConfigurationError(key, "contains NaN or infinite entries")
 
-    @abstractmethod
-    def _accelerations(self, q: np.ndarray, v: np.ndarray, desired: np.ndarray,
-                       **kwargs: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, float]:
-        """Planned accelerations (nv,), the velocity RNEA must use, condition estimate."""
-
     # ---------------------------------------------------------------- QP with limits
-    @abstractmethod
-    def _dense_rows(self, q: np.ndarray, v: np.ndarray, desired: np.ndarray,
-                    **kwargs: np.ndarray | None) -> DenseRows:
-        """The controller's rows over all of v, for the QP (numpy, not the hot path)."""
-
     def _limit_arrays(self, limits: Limits) -> tuple[np.ndarray, np.ndarray]:
         nj = self.robot.n_joints
 
@@ -299,111 +492,31 @@ class Controller(ABC):
             raise TaskError("limits.task_weight must be positive")
         return accel, torque
 
-    def _accelerations_qp(self, q: np.ndarray, v: np.ndarray, desired: np.ndarray,
-                          **kwargs: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-        rows = self._dense_rows(q, v, desired, **kwargs)
-        nb, nv = self.nb, self.nv
-        var, fixed = rows.variables, rows.fixed
-        fix = np.setdiff1d(np.arange(nv), var)
-        a_h, b_h = rows.hard
-        a_t, b_t = rows.task
-        b_h = b_h - a_h[:, fix] @ fixed[fix]
-        b_t = b_t - a_t[:, fix] @ fixed[fix]
-        a_h, a_t = a_h[:, var], a_t[:, var]
-        joint_var = var >= nb
-        weights = joint_var.astype(float)
-        x0 = np.zeros(var.size)
-        x0[joint_var] = self._kp * self._xref[var[joint_var]] - self._kv * v[var[joint_var]]
-        hess = np.diag(np.maximum(weights, 1e-9))  # unpenalized body columns: tiny weight
-        grad = -weights * x0
-        if self.limits.soft_tasks:
-            w = self.limits.task_weight
-            hess = hess + w * a_t.T @ a_t
-            grad = grad - w * a_t.T @ b_t
-            a_eq, b_eq = a_h, b_h
-        else:
-            a_eq, b_eq = np.vstack([a_h, a_t]), np.concatenate([b_h, b_t])
-        accel_lim, torque_lim = self._qp_bounds
+    def _torque_rows(self, q: np.ndarray, v_model: np.ndarray) -> Rows:
+        """Joint torques as rows, ``tau = M[joints] qdd + h[joints]`` (for the QP)."""
         mass = pin.crba(self.model, self.data, q)
         mass = np.triu(mass) + np.triu(mass, 1).T
-        bias = pin.nonLinearEffects(self.model, self.data, q, rows.v_model)
-        offset = mass[nb:, fix] @ fixed[fix] + bias[nb:]
-        c = mass[nb:, var]
-        lb = np.full(var.size, -np.inf)
-        ub = np.full(var.size, np.inf)
-        lb[joint_var] = -accel_lim[var[joint_var] - nb]
-        ub[joint_var] = accel_lim[var[joint_var] - nb]
-        if self._qp is None:
-            self._qp = QPSolve(var.size, b_eq.size, c.shape[0], lb, ub,
-                               what=f"{self.name} controller QP")
-        x = self._qp(hess, grad, a_eq, b_eq, c, -torque_lim - offset, torque_lim - offset)
-        qdd = fixed.copy()
-        qdd[var] = x
-        return qdd, rows.v_model
+        bias = pin.nonLinearEffects(self.model, self.data, q, v_model)
+        return Rows(mass[self.nb:], bias[self.nb:])
 
-    # ---------------------------------------------------------------- helpers
-    def _task_rows_dense(self, v_model: np.ndarray, desired: np.ndarray) -> tuple[np.ndarray,
-                                                                                np.ndarray]:
-        """Stacked task Jacobian (m, nv) and ``a_des - J-dot v`` from Pinocchio (numpy)."""
-        jac = np.vstack([pin.getFrameJacobian(self.model, self.data, t.frame_id, LWA)[t.row_sel]
-                         for t in self.tasks])
-        djac = np.vstack([pin.getFrameJacobianTimeVariation(self.model, self.data, t.frame_id,
-                                                            LWA)[t.row_sel]
-                          for t in self.tasks])
-        return jac, desired - djac @ v_model
-
+    # ---------------------------------------------------------------- feedback
     def task_state(self, q: np.ndarray, v: np.ndarray) -> list[TaskState]:
-        """Measured pose and velocity of every task frame, LOCAL_WORLD_ALIGNED.
+        """Measured state of every task (see :class:`~ffct.tasks.TaskState`).
 
         Not part of :meth:`compute`; closed loops call it to evaluate feedback.
         """
         q = self.robot.check_q(q)
         v = self.robot.check_v(v)
-        pin.forwardKinematics(self.model, self.data, q, v)
-        out = []
-        for t in self.tasks:
-            placement = pin.updateFramePlacement(self.model, self.data, t.frame_id)
-            twist = pin.getFrameVelocity(self.model, self.data, t.frame_id, LWA)
-            out.append(TaskState(placement.translation.copy(), placement.rotation.copy(),
-                                 twist.linear.copy(), twist.angular.copy()))
-        return out
+        state_kinematics(self.model, self.data, q, v, self._needs)
+        return [t.state(self.data) for t in self.tasks]
 
     def __repr__(self) -> str:
         return (f"{type(self).__name__}(robot={self.robot.name!r}, "
                 f"tasks=[{', '.join(self.task_labels)}])")
 
 
-@dataclass(frozen=True)
-class DenseRows:
-    """A controller's Jacobian equation over all of v (for the QP path and analysis).
-
-    Attributes:
-        hard: (A, b) rows that always hold exactly (the momentum rows), maybe empty.
-        task: (A, b) task rows.
-        variables: Columns solved for; the others are fixed.
-        fixed: qdd values of the fixed columns (nv,).
-        v_model: The velocity the controller's drift and RNEA use.
-    """
-
-    hard: tuple[np.ndarray, np.ndarray]
-    task: tuple[np.ndarray, np.ndarray]
-    variables: np.ndarray
-    fixed: np.ndarray
-    v_model: np.ndarray
-
-
-@dataclass(frozen=True)
-class TaskState:
-    """Measured state of a task frame in the inertial frame.
-
-    Attributes:
-        position: Frame origin [m], (3,).
-        rotation: Frame orientation (world from frame), (3, 3).
-        linear_velocity: Origin velocity [m/s], world axes, (3,).
-        angular_velocity: Angular velocity [rad/s], world axes, (3,).
-    """
-
-    position: np.ndarray
-    rotation: np.ndarray
-    linear_velocity: np.ndarray
-    angular_velocity: np.ndarray
+def momentum_rows_of(robot: Robot) -> tuple[int, ...]:
+    """The rows of the 6D momentum rate a robot's body can change (planar: x, y, rz)."""
+    if robot.base == "fixed":
+        return ()
+    return PLANAR_ROWS if robot.base == "planar" else (0, 1, 2, 3, 4, 5)

@@ -1,0 +1,249 @@
+"""The Equation one control step solves, and its reference solve.
+
+A controller stacks rows and chooses columns (:mod:`ffct.controllers`); this module
+solves what it built::
+
+    hard rows:  H qdd = h        h = hard_target - hard drift (momentum, closure: exact)
+    task rows:  J qdd = t        t = a_des - task drift
+    columns:    qdd[free] solved; qdd[fixed] given (the assumed body acceleration)
+
+Solution rule (independent of the algorithm):
+
+- as many rows as free columns and no damping: the unique solution (LU; Eqs. 5, 8, 12);
+- otherwise the minimizer of ``sum_j w_j (x_j - x0_j)^2 + |J x - t|^2 / damping^2``
+  subject to ``H x = h`` (and ``J x = t`` exactly when undamped), with ``x0`` the
+  posture target and ``w_j`` the column weights (0 on body columns that momentum rows
+  determine).
+
+The free columns split into independent :class:`Block` s (arms that share no joint and
+no row), each solved alone; free columns in no block follow ``x0``. Two algorithms
+give the same solution of a block whose leading columns have zero weight under as
+many leading momentum rows: the dense one (LU of the stacked rows, least norm, or the
+KKT form) and the structured one, which eliminates those columns through the
+momentum rows' body block (the system's composite inertia) and solves the reduced
+system in the joint columns, whose matrix is the generalized Jacobian
+``J* = J_m - J_b H_b^-1 H_m``.
+
+The Equation is the interface a compiled backend implements: same inputs, same
+``qdd`` and condition number.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ffct.solve.dense import kkt_solve, least_norm, lu_solve, worse
+from ffct.tasks.base import Rows
+from ffct.tasks.kinds import row_index
+
+Index = slice | np.ndarray
+
+
+@dataclass(frozen=True)
+class Block:
+    """Rows and free columns solved together, apart from the other blocks.
+
+    Attributes:
+        hard: Indices of the block's hard rows.
+        task: Indices of the block's task rows.
+        columns: v indices of its columns.
+        shape: (rows, columns), hard and task rows together.
+        n_hard: Number of hard rows.
+        eliminate: Leading columns (zero weight) that the block's leading momentum
+            rows determine; the structured algorithm eliminates them.
+        unit_weights: Every column has weight 1 (the least-norm solve applies).
+    """
+
+    hard: Index
+    task: Index
+    columns: Index
+    shape: tuple[int, int]
+    n_hard: int
+    eliminate: int
+    unit_weights: bool
+
+    @property
+    def redundant(self) -> bool:
+        """Fewer rows than columns: resolved with the posture objective."""
+        return self.shape[0] < self.shape[1]
+
+
+@dataclass(frozen=True)
+class Structure:
+    """Which columns a controller solves for and how they split: fixed per controller.
+
+    Attributes:
+        nv: Number of generalized velocities.
+        free: v indices solved for.
+        fixed: v indices whose accelerations are given (``None``: none).
+        weights: Posture weight of each column (nv,).
+        momentum_rows: Leading hard rows that are momentum-rate rows.
+        blocks: The independent blocks.
+        unused: Free columns in no block (``None``: none); they follow ``x0``.
+    """
+
+    nv: int
+    free: Index
+    fixed: Index | None
+    weights: np.ndarray
+    momentum_rows: int
+    blocks: tuple[Block, ...]
+    unused: Index | None
+
+    @classmethod
+    def build(cls, nv: int, free: Sequence[int], weights: np.ndarray, momentum_rows: int,
+              blocks: Sequence[tuple[Sequence[int], Sequence[int], Sequence[int]]]
+              ) -> Structure:
+        """Index the free columns and the blocks ``(hard rows, task rows, columns)``."""
+        free_set = sorted(int(c) for c in free)
+        fixed = sorted(set(range(nv)) - set(free_set))
+        built, used = [], set()
+        for hard, task, cols in blocks:
+            cols = [int(c) for c in cols]
+            used |= set(cols)
+            w = weights[cols]
+            zero = 0
+            while zero < len(cols) and w[zero] == 0.0:
+                zero += 1
+            eliminate = zero if (zero and zero == momentum_rows and np.all(w[zero:] != 0.0)
+                                 and list(hard)[:zero] == list(range(zero))) else 0
+            built.append(Block(row_index(hard) if len(hard) else slice(0, 0),
+                               row_index(task) if len(task) else slice(0, 0), row_index(cols),
+                               (len(hard) + len(task), len(cols)), len(hard), eliminate,
+                               bool(np.all(w == 1.0))))
+        unused = [c for c in free_set if c not in used]
+        return cls(nv, row_index(free_set), row_index(fixed) if fixed else None,
+                   np.asarray(weights, dtype=float), momentum_rows, tuple(built),
+                   row_index(unused) if unused else None)
+
+
+@dataclass(frozen=True)
+class Equation:
+    """One control step's linear system (module docstring); built by a controller.
+
+    Attributes:
+        structure: Columns and blocks (fixed per controller).
+        hard: Hard rows ``(H, drift)`` (momentum-rate rows first), maybe empty.
+        hard_target: What the hard rows must equal (the momentum rate; 0 for closures).
+        task: Task rows ``(J, drift)``, the tasks stacked.
+        desired: Desired task accelerations ``a_des``, (m,).
+        fixed: Given accelerations on the fixed columns (nv,; free entries unused).
+        x0: Posture target (nv,): ``kp difference(q, q_ref) - kv v`` on joint columns.
+        v_model: The velocity the rows and RNEA use (the ablation zeroes the body's).
+    """
+
+    structure: Structure
+    hard: Rows
+    hard_target: np.ndarray
+    task: Rows
+    desired: np.ndarray
+    fixed: np.ndarray
+    x0: np.ndarray
+    v_model: np.ndarray
+
+    @property
+    def hard_rhs(self) -> np.ndarray:
+        """``h = hard_target - hard drift``."""
+        return self.hard_target - self.hard.drift
+
+    @property
+    def task_rhs(self) -> np.ndarray:
+        """``t = a_des - task drift``."""
+        return self.desired - self.task.drift
+
+
+@dataclass(frozen=True)
+class Solution:
+    """Planned accelerations and the worst condition number of the solve.
+
+    Attributes:
+        qdd: Generalized accelerations (nv,).
+        cond: Largest 1-norm condition number over the matrices factored; ``inf`` for
+            a singular one, ``nan`` for non-finite input.
+    """
+
+    qdd: np.ndarray
+    cond: float
+
+
+def solve_rows(hard: np.ndarray, h: np.ndarray, task: np.ndarray, t: np.ndarray,
+               x0: np.ndarray, weights: np.ndarray, damping2: float,
+               unit_weights: bool) -> tuple[np.ndarray, float]:
+    """Dense solve of one block by the solution rule (module docstring)."""
+    nh, m, n = hard.shape[0], task.shape[0], x0.shape[0]
+    if damping2 == 0.0 and nh + m == n:  # square: the paper's single LU
+        if nh:
+            return lu_solve(np.vstack([hard, task]), np.concatenate([h, t]))
+        return lu_solve(task, t)
+    if unit_weights and (nh == 0 or damping2 == 0.0):  # least norm around x0
+        a = np.vstack([hard, task]) if nh else task
+        r = (np.concatenate([h, t]) if nh else t) - a @ x0
+        y, cond = least_norm(a, r, damping2)
+        return x0 + y, cond
+    return kkt_solve(weights, x0, hard, h, task, t, damping2)
+
+
+def _structured(block: Block, hard: np.ndarray, h: np.ndarray, task: np.ndarray,
+                t: np.ndarray, x0: np.ndarray, weights: np.ndarray,
+                damping2: float) -> tuple[np.ndarray, float]:
+    """Body columns eliminated through the momentum rows' body block (a Schur complement)."""
+    nb = block.eliminate
+    # X = H_b^-1 [H_m | h_b]: the body acceleration as a function of the joints'
+    x, cond_b = lu_solve(hard[:nb, :nb], np.column_stack([hard[:nb, nb:], h[:nb]]))
+    x_m, x_h = x[:, :-1], x[:, -1]
+    other, c_rhs = hard[nb:], h[nb:]
+    # the generalized Jacobian J* = J_m - J_b H_b^-1 H_m, and the other hard rows alike
+    j_star = task[:, nb:] - task[:, :nb] @ x_m
+    t_star = t - task[:, :nb] @ x_h
+    c_star = other[:, nb:] - other[:, :nb] @ x_m
+    c_rhs = c_rhs - other[:, :nb] @ x_h
+    q_m, cond = solve_rows(c_star, c_rhs, j_star, t_star, x0[nb:], weights[nb:], damping2,
+                           bool(np.all(weights[nb:] == 1.0)))
+    out = np.empty(x0.shape[0])
+    out[nb:] = q_m
+    out[:nb] = x_h - x_m @ q_m
+    return out, worse(cond, cond_b)
+
+
+def solve_equation(eq: Equation, damping: float = 0.0, structured: bool = False) -> Solution:
+    """Solve the Equation by the solution rule, block by block.
+
+    Args:
+        eq: The Equation.
+        damping: Damped least squares on the task rows (hard rows stay exact).
+        structured: Eliminate the body columns through the momentum rows (blocks that
+            have them), instead of the dense solve; the same solution.
+
+    Returns:
+        ``qdd`` and the worst condition number (NaN if the result is not finite).
+    """
+    s = eq.structure
+    damping2 = damping * damping
+    hard, task = eq.hard.jacobian, eq.task.jacobian
+    h, t = eq.hard_rhs, eq.task_rhs
+    qdd = eq.fixed.copy()
+    if s.fixed is not None:  # given accelerations enter the right-hand side (Eq. 13)
+        given = eq.fixed[s.fixed]
+        t = t - task[:, s.fixed] @ given
+        if h.shape[0]:
+            h = h - hard[:, s.fixed] @ given
+    cond = 0.0
+    for b in s.blocks:
+        cols = b.columns
+        hb, tb = hard[b.hard][:, cols], task[b.task][:, cols]
+        x0, w = eq.x0[cols], s.weights[cols]
+        if structured and b.eliminate:
+            x, c = _structured(b, hb, h[b.hard], tb, t[b.task], x0, w, damping2)
+        else:
+            x, c = solve_rows(hb, h[b.hard], tb, t[b.task], x0, w, damping2, b.unit_weights)
+        qdd[cols] = x
+        cond = worse(c, cond)
+    if s.unused is not None:  # joint columns no row moves follow the posture
+        qdd[s.unused] = eq.x0[s.unused]
+    if not math.isfinite(float(qdd.sum())):
+        cond = math.nan if math.isfinite(cond) else cond
+    return Solution(qdd, cond)

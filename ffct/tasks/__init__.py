@@ -1,0 +1,64 @@
+"""Control objectives: each task type one module, each producing rows.
+
+A task is a description (:class:`Task`); bound to a robot (:meth:`Task.bind`) it
+computes its :class:`Rows` (Jacobian over all of v and drift, ``a = J qdd + drift``)
+from the controller's ``pin.Data`` and its measured :class:`TaskState`
+(:mod:`ffct.tasks.base`). Task kinds select rows of a 6D motion
+(:mod:`ffct.tasks.kinds`).
+
+- :class:`EndpointTask` (:mod:`ffct.tasks.frame`): a frame's inertial acceleration.
+- :class:`BodyTask` (:mod:`ffct.tasks.body`): the body's attitude or pose.
+- :class:`CenterOfMassTask` (:mod:`ffct.tasks.com`): the system centre of mass.
+- :class:`RelativePoseTask` (:mod:`ffct.tasks.relative`): one frame relative to another.
+
+To add a task type, write one module with a :class:`Task` and a :class:`BoundTask`
+subclass; controllers stack whatever rows their tasks give.
+"""
+
+from ffct.tasks.base import (
+    CENTER_OF_MASS,
+    BoundTask,
+    Rows,
+    Task,
+    TaskState,
+    bind_tasks,
+    extra_kinematics,
+    kinematics_needed,
+    stacked_rows,
+    state_kinematics,
+    task_kinematics,
+)
+from ffct.tasks.body import BodyTask
+from ffct.tasks.com import COM_ROWS, BoundCenterOfMassTask, CenterOfMassTask
+from ffct.tasks.frame import BoundEndpointTask, EndpointTask, endpoint_tasks
+from ffct.tasks.kinds import AXES, LWA, PLANAR_ROWS, TASK_ROWS, kind_rows, row_index
+from ffct.tasks.relative import BoundRelativePoseTask, RelativePoseTask
+
+__all__ = [
+    "AXES",
+    "CENTER_OF_MASS",
+    "COM_ROWS",
+    "LWA",
+    "PLANAR_ROWS",
+    "TASK_ROWS",
+    "BodyTask",
+    "BoundCenterOfMassTask",
+    "BoundEndpointTask",
+    "BoundRelativePoseTask",
+    "BoundTask",
+    "CenterOfMassTask",
+    "EndpointTask",
+    "RelativePoseTask",
+    "Rows",
+    "Task",
+    "TaskState",
+    "bind_tasks",
+    "endpoint_tasks",
+    "extra_kinematics",
+    "kind_rows",
+    "kinematics_needed",
+    "row_index",
+    "stacked_rows",
+    "state_kinematics",
+    "task_kinematics",
+]
