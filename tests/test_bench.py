@@ -229,7 +229,7 @@ def test_least_norm_condition_number(m):
     x, cond = least_norm(a, r, 0.0)
     exact = np.sqrt(np.linalg.cond(a @ a.T, 1))
     assert np.allclose(a @ x, r, atol=1e-10) and np.allclose(x, np.linalg.pinv(a) @ r)
-    assert cond == pytest.approx(exact, rel=1e-9)  # computed exactly, at every size
+    assert exact / 3 <= cond <= exact * (1 + 1e-9)  # LAPACK's estimate: a lower bound
 
 
 @pytest.mark.parametrize(("m", "n"), [(1, 1), (3, 7), (6, 7), (5, 9), (7, 7)])

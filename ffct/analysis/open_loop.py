@@ -67,7 +67,13 @@ from ffct.feedback import PAPER_KP, PAPER_KV
 from ffct.robot import Robot
 from ffct.simulation.plant import FreeFloatingPlant, Plant
 from ffct.solve import check_condition
-from ffct.tasks import LWA, BoundEndpointTask, stacked_rows
+from ffct.tasks import (
+    LWA,
+    BoundEndpointTask,
+    kinematics_needed,
+    stacked_rows,
+    task_kinematics,
+)
 
 __all__ = [
     "ClosedLoopPrediction",
@@ -96,6 +102,10 @@ def row_labels(tasks: Sequence[BoundEndpointTask]) -> tuple[str, ...]:
     """
     out: list[str] = []
     for i, t in enumerate(tasks):
+        labels = getattr(t, "row_labels", None)  # a bound task names its rows
+        if isinstance(labels, tuple):
+            out += labels
+            continue
         frame = getattr(getattr(t, "task", None), "frame", None)
         rows = getattr(t, "rows", None)
         if frame is not None and rows is not None:
@@ -210,14 +220,26 @@ class EndpointMeasure:
 
     def __init__(self, tasks: Sequence[BoundEndpointTask], robot: Robot) -> None:
         self.robot = robot
-        self.frame_ids = [robot.frame_id(t.task.frame) for t in tasks]
-        self.rows = [np.asarray(t.rows, dtype=np.intp) for t in tasks]
         self.labels = row_labels(tasks)
         self._data = robot.model.createData()
+        # other task types (centre of mass, relative pose): their rows, bound on robot
+        self._bound = None if all(isinstance(t, BoundEndpointTask) for t in tasks) else \
+            tuple(t.task.bind(robot) for t in tasks)
+        if self._bound is None:
+            self.frame_ids = [robot.frame_id(t.task.frame) for t in tasks]
+            self.rows = [np.asarray(t.rows, dtype=np.intp) for t in tasks]
 
     def __call__(self, q: np.ndarray, v: np.ndarray, qdd: np.ndarray) -> np.ndarray:
-        """Classical accelerations of the task frames, LOCAL_WORLD_ALIGNED, stacked."""
+        """Classical accelerations of the task frames, LOCAL_WORLD_ALIGNED, stacked.
+
+        Tasks of other types give ``J qdd + drift`` from their rows on the robot.
+        """
         model, data = self.robot.model, self._data
+        if self._bound is not None:
+            task_kinematics(model, data, q, v, np.zeros(model.nv),
+                            kinematics_needed(self._bound))
+            return np.concatenate([r.jacobian @ qdd + r.drift
+                                   for r in (t.compute(data) for t in self._bound)])
         pin.forwardKinematics(model, data, q, v, qdd)
         return np.concatenate([
             pin.getFrameClassicalAcceleration(model, data, f, LWA).vector[r]

@@ -326,9 +326,7 @@ class Controller:
         except (ValueError, TypeError, RuntimeError, IndexError) as exc:
             self._diagnose(q, v, a, inputs)
             lines = str(exc).strip().splitlines() or [type(exc).__name__]
-            reason = ("Pinocchio rejected the argument types" if lines[0].startswith(
-                "Python argument types") else lines[0])
-            raise ConfigurationError("inputs", reason) from None
+            raise ConfigurationError("inputs", lines[0]) from None
         return self._finish(force, qdd, eq)
 
     def equation(self, q: np.ndarray, v: np.ndarray, desired: np.ndarray,

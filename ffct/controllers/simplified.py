@@ -98,9 +98,6 @@ class SimplifiedController(Controller):
     def _blocks(self, free: Sequence[int]) -> list[tuple[Sequence[int], Sequence[int],
                                                          Sequence[int]]]:
         if self.n_hard:  # closure rows couple every joint column: one block
-            if self.n_hard + self.task_dim > len(free):
-                raise TaskError(f"{self.name} Jacobian: over-determined, {self.n_hard} hard + "
-                                f"{self.task_dim} task rows for {len(free)} joint columns")
             return [(range(self.n_hard), range(self.task_dim), free)]
         parts = decompose([t.columns for t in self.tasks], self.task_slices,
                           "simplified Jacobian", self.split_arms)

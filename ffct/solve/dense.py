@@ -2,14 +2,15 @@
 
 The reference linear algebra of ffct's controllers (numpy and LAPACK through
 ``scipy.linalg.lapack``). Every solve returns its solution and the 1-norm condition
-number of the matrix it factored, computed by one function, :func:`condition_number`;
-a compiled backend must reproduce the same numbers.
+number of the matrix it factored (LAPACK's estimate), computed by one function,
+:func:`condition_number`.
 
 Conventions of the returned condition number: ``inf`` for an exactly singular (or,
 for Cholesky, not positive definite) matrix, ``nan`` when the matrix is not finite.
 
 - :func:`lu_solve`: ``A x = b`` for square A (LU with partial pivoting), the paper's
   Eqs. (5), (8) and (12).
+- :func:`lu_inverse`: the inverse, for many right-hand sides (the structured solve).
 - :func:`least_norm`: ``x = A^T (A A^T + lambda^2 I)^-1 r`` for a wide A, the least-norm
   (``lambda = 0``) or damped least-squares solution; its condition number is
   ``sqrt(cond(A A^T + lambda^2 I))``, which is cond(A) in the 2-norm when undamped.
@@ -31,18 +32,28 @@ from ffct.errors import ConfigurationError, SingularConfigurationError
 #: Default largest accepted (1-norm) condition number of a solved matrix.
 COND_LIMIT = 1e8
 
-_getrf, _getrs, _getri = lapack.dgetrf, lapack.dgetrs, lapack.dgetri
-_potrf, _potrs = lapack.dpotrf, lapack.dpotrs
+_getrf, _getrs, _getri, _gecon = lapack.dgetrf, lapack.dgetrs, lapack.dgetri, lapack.dgecon
+_potrf, _potrs, _pocon = lapack.dpotrf, lapack.dpotrs, lapack.dpocon
 _lange = lapack.dlange
 
 
-def condition_number(matrix: np.ndarray, inverse: np.ndarray) -> float:
-    """The 1-norm condition number ``|A|_1 |A^-1|_1`` of a matrix, given its inverse.
+def condition_number(matrix: np.ndarray, factor: np.ndarray,
+                     pivots: np.ndarray | None = None, norm: float | None = None) -> float:
+    """The 1-norm condition number of ``matrix`` from its factorization (an estimate).
 
+    ``|A|_1`` times LAPACK's estimate of ``|A^-1|_1`` (Hager's method as refined by
+    Higham, ``xGECON`` for an LU with ``pivots``, ``xPOCON`` for a Cholesky factor
+    without): a lower bound of the true value, nearly always within a factor of 3.
+    ``norm`` is ``|A|_1`` if the caller has it.
     The one place ffct turns a factorization into a condition number (every solve of
     :mod:`ffct.solve` calls it), so that the verdict can be made scale-free here.
     """
-    return float(_lange("1", matrix)) * float(_lange("1", inverse))
+    anorm = float(_lange("1", matrix)) if norm is None else norm
+    if pivots is None:
+        rcond, _ = _pocon(factor, anorm)
+    else:
+        rcond, _ = _gecon(factor, anorm, norm="1")
+    return 1.0 / rcond if rcond > 0.0 else math.inf
 
 
 def check_condition(cond: float, limit: float, what: str) -> None:
@@ -69,15 +80,33 @@ def _failed(shape: tuple[int, ...], cond: float) -> tuple[np.ndarray, float]:
 
 
 def lu_solve(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, float]:
-    """Solve ``a x = b`` (a square, b (n,) or (n, k)); returns ``(x, cond_1(a))``."""
-    if not math.isfinite(_lange("1", a)):
+    """Solve ``a x = b`` (a square, b a vector); returns ``(x, cond_1(a))``."""
+    anorm = float(_lange("1", a))
+    if not math.isfinite(anorm):
         return _failed(np.shape(b), math.nan)
     lu, piv, info = _getrf(a)
     if info != 0:
         return _failed(np.shape(b), math.inf)
     x, _ = _getrs(lu, piv, b)
+    return x, condition_number(a, lu, piv, anorm)
+
+
+def lu_inverse(a: np.ndarray) -> tuple[np.ndarray, float]:
+    """The inverse of a small square ``a`` and ``cond_1(a)``.
+
+    For many right-hand sides at once: a triangular solve with several columns
+    (BLAS-3) can cost a hundred times more than the arithmetic when the BLAS starts
+    threads for it, the inverse and a product do not.
+    """
+    anorm = float(_lange("1", a))
+    if not math.isfinite(anorm):
+        return _failed(a.shape, math.nan)
+    lu, piv, info = _getrf(a)
+    if info != 0:
+        return _failed(a.shape, math.inf)
+    cond = condition_number(a, lu, piv, anorm)
     inverse, _ = _getri(lu, piv)
-    return x, condition_number(a, inverse)
+    return inverse, cond
 
 
 def least_norm(a: np.ndarray, r: np.ndarray, damping2: float = 0.0) -> tuple[np.ndarray, float]:
@@ -89,14 +118,14 @@ def least_norm(a: np.ndarray, r: np.ndarray, damping2: float = 0.0) -> tuple[np.
     gram = a @ a.T
     if damping2:
         gram.flat[:: gram.shape[0] + 1] += damping2
-    if not math.isfinite(_lange("1", gram)):
+    gnorm = float(_lange("1", gram))
+    if not math.isfinite(gnorm):
         return _failed((a.shape[1],), math.nan)
     chol, info = _potrf(gram)
     if info != 0:
         return _failed((a.shape[1],), math.inf)
     z, _ = _potrs(chol, r)
-    inverse, _ = _potrs(chol, np.eye(gram.shape[0]))
-    return a.T @ z, math.sqrt(condition_number(gram, inverse))
+    return a.T @ z, math.sqrt(condition_number(gram, chol, None, gnorm))
 
 
 def kkt_solve(weights: np.ndarray, x0: np.ndarray, hard: np.ndarray, hard_rhs: np.ndarray,

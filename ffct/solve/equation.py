@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ffct.solve.dense import kkt_solve, least_norm, lu_solve, worse
+from ffct.solve.dense import kkt_solve, least_norm, lu_inverse, lu_solve, worse
 from ffct.tasks.base import Rows
 from ffct.tasks.kinds import row_index
 
@@ -170,6 +170,16 @@ class Solution:
     cond: float
 
 
+_NO_ROWS = np.zeros((0, 0))
+
+
+def _sub(matrix: np.ndarray, rows: Index, cols: Index) -> np.ndarray:
+    """``matrix[rows][:, cols]``, a view when either index is a slice."""
+    if isinstance(rows, slice) or isinstance(cols, slice):
+        return matrix[rows, cols]
+    return matrix[np.ix_(rows, cols)]
+
+
 def solve_rows(hard: np.ndarray, h: np.ndarray, task: np.ndarray, t: np.ndarray,
                x0: np.ndarray, weights: np.ndarray, damping2: float,
                unit_weights: bool) -> tuple[np.ndarray, float]:
@@ -192,9 +202,9 @@ def _structured(block: Block, hard: np.ndarray, h: np.ndarray, task: np.ndarray,
                 damping2: float) -> tuple[np.ndarray, float]:
     """Body columns eliminated through the momentum rows' body block (a Schur complement)."""
     nb = block.eliminate
-    # X = H_b^-1 [H_m | h_b]: the body acceleration as a function of the joints'
-    x, cond_b = lu_solve(hard[:nb, :nb], np.column_stack([hard[:nb, nb:], h[:nb]]))
-    x_m, x_h = x[:, :-1], x[:, -1]
+    # H_b^-1 [H_m | h_b]: the body acceleration as a function of the joints'
+    hb_inv, cond_b = lu_inverse(hard[:nb, :nb])
+    x_m, x_h = hb_inv @ hard[:nb, nb:], hb_inv @ h[:nb]
     other, c_rhs = hard[nb:], h[nb:]
     # the generalized Jacobian J* = J_m - J_b H_b^-1 H_m, and the other hard rows alike
     j_star = task[:, nb:] - task[:, :nb] @ x_m
@@ -224,17 +234,19 @@ def solve_equation(eq: Equation, damping: float = 0.0, structured: bool = False)
     s = eq.structure
     damping2 = damping * damping
     hard, task = eq.hard.jacobian, eq.task.jacobian
-    h, t = eq.hard_rhs, eq.task_rhs
+    t = eq.task_rhs
+    h = eq.hard_rhs if hard.shape[0] else eq.hard_target
     qdd = eq.fixed.copy()
     if s.fixed is not None:  # given accelerations enter the right-hand side (Eq. 13)
         given = eq.fixed[s.fixed]
         t = t - task[:, s.fixed] @ given
-        if h.shape[0]:
+        if hard.shape[0]:
             h = h - hard[:, s.fixed] @ given
     cond = 0.0
     for b in s.blocks:
         cols = b.columns
-        hb, tb = hard[b.hard][:, cols], task[b.task][:, cols]
+        hb = _sub(hard, b.hard, cols) if b.n_hard else _NO_ROWS
+        tb = _sub(task, b.task, cols)
         x0, w = eq.x0[cols], s.weights[cols]
         if structured and b.eliminate:
             x, c = _structured(b, hb, h[b.hard], tb, t[b.task], x0, w, damping2)
