@@ -30,6 +30,7 @@ from ffct.errors import (
     UnknownRobotError,
 )
 from ffct.robot import Arm, Payload, Robot, load_robot
+from ffct.tasks import BodyTask, CenterOfMassTask, EndpointTask, RelativePoseTask
 
 __version__ = "0.1.0"
 
@@ -38,9 +39,12 @@ __all__ = [
     "Arm",
     "ArmNotFoundError",
     "BaseKindError",
+    "BodyTask",
+    "CenterOfMassTask",
     "ClosedFormUnavailableError",
     "ConfigurationError",
     "EndpointError",
+    "EndpointTask",
     "ExecutorError",
     "FfctError",
     "FrameNotFoundError",
@@ -51,6 +55,7 @@ __all__ = [
     "NotAffineError",
     "Payload",
     "PlanarModelError",
+    "RelativePoseTask",
     "Robot",
     "RobotFileError",
     "SingularConfigurationError",

@@ -255,6 +255,7 @@ def test_bad_inputs_say_what_is_wrong(robots):
 
 def test_strings_and_other_non_tasks_are_refused(robots):
     robot = robots["spacecraft-dual-7dof"]
+    assert ffct.EndpointTask is EndpointTask  # the name the messages give
     with pytest.raises(ffct.TaskError, match=r"got the string 'tool0'; for a frame use "
                                              r"ffct\.EndpointTask\('tool0', kind\)"):
         SimplifiedController(robot, "tool0")

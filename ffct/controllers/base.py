@@ -293,7 +293,7 @@ class Controller:
         """The rows this controller stacks and the columns it solves for, at ``(q, v)``.
 
         The one place where the full-order controller (Eq. 8) and the simplified one
-        (Eq. 12) differ: the momentum-rate rows and the body columns.
+        (Eq. 12) differ (two lines): the momentum-rate rows and the body columns.
 
         Args:
             q: Configuration (nq,).
@@ -305,28 +305,37 @@ class Controller:
         v_model = self._model_velocity(v)
         self._kinematics(q, v_model)
         task = _stack([t.compute(self.data) for t in self.tasks], self.nv)
-        hard, target = [], self._zero_hard
-        if self.momentum_rows:  # Eq. (7): the momentum-rate rows h-dot = A_g qdd + A_g-dot v
-            hard.append(Rows(self.data.Ag[self._momentum_sel],
-                             self.data.dhg.vector[self._momentum_sel]))
-            if momentum_rate is not None:
-                target = np.zeros(self.n_hard)
-                target[: self.n_momentum] = self._momentum_rate(momentum_rate)
+        # Full order (Eq. 8) and simplified (Eq. 12) differ in these two lines only:
+        # momentum-rate rows (Eq. 7) or none; body columns solved for, or fixed at the
+        # assumed body acceleration (Eq. 9: zero, Eq. 13: known).
+        hard, target = self._momentum(momentum_rate) if self.momentum_rows else ([], None)
+        fixed = self._zero if self.solves_body else self._fixed(q, v, body_accel)
         constraint = self._constraint_rows()
         if constraint is not None:  # closed chains: exact closure rows
             hard.append(constraint)
-        fixed = self._zero
-        if not self.solves_body:  # Eq. (9) or (13): the body acceleration is assumed
-            fixed = np.zeros(self.nv)
-            fixed[: self.nb] = (self._body_acceleration(q, v) if body_accel is None
-                                else self._checked_body_accel(body_accel))
-        x0 = np.zeros(self.nv)  # the posture target on the joint columns
-        nb = self.nb
-        x0[nb:] = -self._kv * v_model[nb:]
+        x0 = v_model * -self._kv  # the posture target on the joint columns
         if self._kp:
-            x0[nb:] += self._kp * pin.difference(self.model, q, self.posture.q_ref)[nb:]
+            x0 += self._kp * pin.difference(self.model, q, self.posture.q_ref)
+        x0[: self.nb] = 0.0
         return Equation(self.structure, _stack(hard, self.nv) if hard else self._no_rows,
-                        target, task, desired, fixed, x0, v_model)
+                        self._zero_hard if target is None else target, task, desired, fixed,
+                        x0, v_model)
+
+    def _momentum(self, momentum_rate: np.ndarray | None) -> tuple[list[Rows], np.ndarray | None]:
+        """The momentum-rate rows ``h-dot = A_g qdd + A_g-dot v`` and their target."""
+        rows = Rows(self.data.Ag[self._momentum_sel], self.data.dhg.vector[self._momentum_sel])
+        if momentum_rate is None:
+            return [rows], None  # momentum conserved
+        target = np.zeros(self.n_hard)
+        target[: self.n_momentum] = self._momentum_rate(momentum_rate)
+        return [rows], target
+
+    def _fixed(self, q: np.ndarray, v: np.ndarray, body_accel: np.ndarray | None) -> np.ndarray:
+        """Accelerations of the fixed columns: the body block, assumed or given."""
+        fixed = np.zeros(self.nv)
+        fixed[: self.nb] = (self._body_acceleration(q, v) if body_accel is None
+                            else self._checked_body_accel(body_accel))
+        return fixed
 
     def solve(self, eq: Equation) -> Solution:
         """The reference solve of an Equation this controller built (no limits)."""

@@ -56,6 +56,7 @@ class Block:
         eliminate: Leading columns (zero weight) that the block's leading momentum
             rows determine; the structured algorithm eliminates them.
         unit_weights: Every column has weight 1 (the least-norm solve applies).
+        reduced_unit_weights: Every column after the eliminated ones has weight 1.
     """
 
     hard: Index
@@ -65,6 +66,7 @@ class Block:
     n_hard: int
     eliminate: int
     unit_weights: bool
+    reduced_unit_weights: bool
 
     @property
     def redundant(self) -> bool:
@@ -114,7 +116,7 @@ class Structure:
             built.append(Block(row_index(hard) if len(hard) else slice(0, 0),
                                row_index(task) if len(task) else slice(0, 0), row_index(cols),
                                (len(hard) + len(task), len(cols)), len(hard), eliminate,
-                               bool(np.all(w == 1.0))))
+                               bool(np.all(w == 1.0)), bool(np.all(w[eliminate:] == 1.0))))
         unused = [c for c in free_set if c not in used]
         return cls(nv, row_index(free_set), row_index(fixed) if fixed else None,
                    np.asarray(weights, dtype=float), momentum_rows, tuple(built),
@@ -170,9 +172,6 @@ class Solution:
     cond: float
 
 
-_NO_ROWS = np.zeros((0, 0))
-
-
 def _sub(matrix: np.ndarray, rows: Index, cols: Index) -> np.ndarray:
     """``matrix[rows][:, cols]``, a view when either index is a slice."""
     if isinstance(rows, slice) or isinstance(cols, slice):
@@ -205,14 +204,17 @@ def _structured(block: Block, hard: np.ndarray, h: np.ndarray, task: np.ndarray,
     # H_b^-1 [H_m | h_b]: the body acceleration as a function of the joints'
     hb_inv, cond_b = lu_inverse(hard[:nb, :nb])
     x_m, x_h = hb_inv @ hard[:nb, nb:], hb_inv @ h[:nb]
-    other, c_rhs = hard[nb:], h[nb:]
     # the generalized Jacobian J* = J_m - J_b H_b^-1 H_m, and the other hard rows alike
     j_star = task[:, nb:] - task[:, :nb] @ x_m
     t_star = t - task[:, :nb] @ x_h
-    c_star = other[:, nb:] - other[:, :nb] @ x_m
-    c_rhs = c_rhs - other[:, :nb] @ x_h
+    if block.n_hard > nb:
+        other = hard[nb:]
+        c_star = other[:, nb:] - other[:, :nb] @ x_m
+        c_rhs = h[nb:] - other[:, :nb] @ x_h
+    else:
+        c_star, c_rhs = hard[nb:, nb:], h[nb:]
     q_m, cond = solve_rows(c_star, c_rhs, j_star, t_star, x0[nb:], weights[nb:], damping2,
-                           bool(np.all(weights[nb:] == 1.0)))
+                           block.reduced_unit_weights)
     out = np.empty(x0.shape[0])
     out[nb:] = q_m
     out[:nb] = x_h - x_m @ q_m
@@ -245,7 +247,7 @@ def solve_equation(eq: Equation, damping: float = 0.0, structured: bool = False)
     cond = 0.0
     for b in s.blocks:
         cols = b.columns
-        hb = _sub(hard, b.hard, cols) if b.n_hard else _NO_ROWS
+        hb = _sub(hard, b.hard, cols)
         tb = _sub(task, b.task, cols)
         x0, w = eq.x0[cols], s.weights[cols]
         if structured and b.eliminate:
@@ -256,6 +258,6 @@ def solve_equation(eq: Equation, damping: float = 0.0, structured: bool = False)
         cond = worse(c, cond)
     if s.unused is not None:  # joint columns no row moves follow the posture
         qdd[s.unused] = eq.x0[s.unused]
-    if not math.isfinite(float(qdd.sum())):
+    if not math.isfinite(qdd.sum()):
         cond = math.nan if math.isfinite(cond) else cond
     return Solution(qdd, cond)
