@@ -314,3 +314,21 @@ def test_cooperative_simplified_keeps_the_body_block(robots):
     np.testing.assert_array_equal(res.qdd[: system.body_nv], 0.0)
     assert len(ctrl.blocks) == 1 and ctrl.blocks[0].shape == (5, 5)
     assert COOPERATIVE_CONTROLLERS["cooperative-simplified"] is CooperativeSimplifiedController
+
+
+def test_a_backend_replaces_the_solver(robots):
+    robot = robots["spacecraft-dual-7dof"]
+    q, v = random_state(robot, np.random.default_rng(6))
+    ctrl = FullOrderController(robot, endpoint_tasks(robot, "pose"), method="structured")
+    a = np.ones(ctrl.task_dim)
+    ref = ctrl.compute(q, v, a)
+    calls = []
+
+    def backend(eq, damping, structured):
+        calls.append((eq.structure is ctrl.structure, damping, structured))
+        return solve_equation(eq, damping, structured)
+
+    ctrl.solver = backend
+    np.testing.assert_array_equal(ctrl.compute(q, v, a).generalized_force,
+                                  ref.generalized_force)
+    assert calls == [(True, 0.0, True)]

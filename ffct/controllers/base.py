@@ -28,7 +28,7 @@ up as a NaN condition number, which triggers the diagnosis.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -165,6 +165,9 @@ class Controller:
     neglects_body_velocity: bool = False
     #: Whether the structured algorithm eliminates the body columns.
     structured: bool = False
+    #: The solve of the Equation, ``solver(eq, damping, structured) -> Solution``: the
+    #: numpy/LAPACK reference; a compiled backend with the same signature replaces it.
+    solver: Callable[[Equation, float, bool], Solution] = staticmethod(solve_equation)
 
     def __init__(self, robot: Robot, tasks: Sequence[Task] | Task, *, damping: float = 0.0,
                  posture: Posture | None = None, cond_limit: float = COND_LIMIT,
@@ -338,8 +341,8 @@ class Controller:
         return fixed
 
     def solve(self, eq: Equation) -> Solution:
-        """The reference solve of an Equation this controller built (no limits)."""
-        return solve_equation(eq, self.damping, self.structured)
+        """Solve an Equation this controller built (no limits), with :attr:`solver`."""
+        return self.solver(eq, self.damping, self.structured)
 
     # ---------------------------------------------------------------- the model's parts
     def _kinematics(self, q: np.ndarray, v_model: np.ndarray) -> None:
