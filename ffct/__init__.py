@@ -43,6 +43,7 @@ from ffct.errors import (
 if TYPE_CHECKING:
     from ffct.catalog import load, names, ready_configuration
     from ffct.robot import Arm, Payload, Robot, load_robot
+    from ffct.tasks import BodyTask, CenterOfMassTask, EndpointTask, RelativePoseTask
 
 __version__ = "0.1.0"
 
@@ -50,6 +51,10 @@ __version__ = "0.1.0"
 # ``ffct --help``) does not import Pinocchio; the first ``ffct.load`` does.
 _LAZY = {
     "Arm": "ffct.robot",
+    "BodyTask": "ffct.tasks",
+    "CenterOfMassTask": "ffct.tasks",
+    "EndpointTask": "ffct.tasks",
+    "RelativePoseTask": "ffct.tasks",
     "Payload": "ffct.robot",
     "Robot": "ffct.robot",
     "load": "ffct.catalog",
@@ -63,9 +68,12 @@ __all__ = [
     "Arm",
     "ArmNotFoundError",
     "BaseKindError",
+    "BodyTask",
+    "CenterOfMassTask",
     "ClosedFormUnavailableError",
     "ConfigurationError",
     "EndpointError",
+    "EndpointTask",
     "ExecutorError",
     "FfctError",
     "FfctWarning",
@@ -80,6 +88,7 @@ __all__ = [
     "NotAffineError",
     "Payload",
     "PlanarModelError",
+    "RelativePoseTask",
     "Robot",
     "RobotFileError",
     "SingularConfigurationError",

@@ -236,7 +236,7 @@ def chunk(items: Sequence[ItemT], executor: Executor, per_worker: int = 4) -> li
     """Split ``items`` into about ``per_worker`` contiguous chunks per worker.
 
     Fewer, larger items amortize the per-item cost of processes and Dask tasks
-    (pickling the robot, loading compiled kernels) while keeping the load balanced.
+    (pickling the robot, building controllers) while keeping the load balanced.
     """
     n = len(items)
     if not n:

@@ -49,7 +49,7 @@ def _opcount_section() -> tuple[str, dict[str, object]]:
         "paper convention 2 x (mul + div)):",
         opcount.format_paper_comparison(rows),
         "",
-        "ffct's kernels factor with reciprocal pivots (n divisions, then multiplies): "
+        "LU with reciprocal pivots (as LAPACK's getrf: n divisions, then multiplies): "
         + ", ".join(f"n={k['n']}: {k['paper_convention']}" for k in kernel)
         + " in the paper's convention, plus an O(n^2) condition estimate per solve.",
         "The simplified controller's arm blocks on a 7-DoF arm are redundant: least norm via "

@@ -99,8 +99,7 @@ def _simulate(args: argparse.Namespace) -> int:
     from ffct.simulation.simulator import SimulationSettings
 
     # every argument checked before the first step is simulated
-    controllers = [*CONTROLLERS, "both"] if "full-structured" in CONTROLLERS else [
-        *CONTROLLERS, "full-structured", "both"]
+    controllers = [*CONTROLLERS, "both"]
     if args.controller not in controllers:
         raise UsageError(f"--controller: unknown controller '{args.controller}'; choose "
                          f"from {', '.join(controllers)}")

@@ -34,7 +34,7 @@ def _configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--kind", default=None, choices=list(TASK_ROWS),
                    help="endpoint task kind (default: xy for planar robots, else position)")
     p.add_argument("--controller", default="simplified",
-                   choices=[*CONTROLLERS, "full-structured"], help="controller analysed")
+                   choices=list(CONTROLLERS), help="controller analysed")
     config = p.add_mutually_exclusive_group()
     config.add_argument("--q", default=None, metavar="Q1,Q2,...",
                         help="configuration vector (nq numbers; a free-flyer's body is x, "

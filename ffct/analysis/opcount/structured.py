@@ -210,7 +210,7 @@ def block_diagonal_count(sizes: Sequence[int]) -> OpCount:
 def least_norm_solve(a: ArrayLike, b: ArrayLike) -> CountedSolve:
     """Least-norm solution ``x = A^T (A A^T)^-1 b`` of a wide system, as ffct's kernel does it.
 
-    The operations of :func:`ffct.kernels.solve_least_norm_work` (the simplified
+    The operations of :func:`ffct.solve.dense.least_norm` (the simplified
     controller's arm blocks with fewer task rows than joints): the Gram matrix on one
     triangle (``m (m + 1) / 2`` dot products of ``n`` terms), Cholesky with one
     reciprocal square root per column (the factor keeps reciprocal diagonals, so

@@ -121,4 +121,4 @@ def _build(robot: RobotSpec, controller_name: str, imp: Imperfections,
 #: The endpoint scenario; it runs every controller of :data:`ffct.controllers.CONTROLLERS`.
 ENDPOINT = Scenario(
     "endpoint", "one endpoint holds a point, the other follows a circle (Figs. 5-7)", None,
-    tuple(dict.fromkeys([*CONTROLLERS, "full-structured"])), _build)
+    tuple(CONTROLLERS), _build)

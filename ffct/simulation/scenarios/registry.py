@@ -47,7 +47,7 @@ def run_scenario(name: str, robot: RobotSpec = PAPER_ROBOT, controller: str = "f
         robot: A catalog name; for ``endpoint`` also a URDF path or a
             :class:`~ffct.robot.Robot`.
         controller: A controller name the scenario runs (``endpoint``: those of
-            :data:`ffct.controllers.CONTROLLERS` and "full-structured").
+            :data:`ffct.controllers.CONTROLLERS`).
         duration: Simulated time [s] (overrides ``settings.duration``).
         imperfections: Imperfections (default none).
         settings: Timing (default 1 kHz physics, 60 Hz control, RK4).
