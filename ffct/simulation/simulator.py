@@ -48,7 +48,8 @@ class SimulationSettings:
         physics_rate: Physics steps per second, at least [Hz] (steps are shortened
             so that an integer number fits a control period).
         control_rate: Controller rate [Hz] (the paper: 60 Hz).
-        integrator: "rk4" (Runge-Kutta-Munthe-Kaas, order 4) or "euler".
+        integrator: "rk4" (commutator-free Lie group Runge-Kutta, order 4; the default),
+            "rkmk4" (Runge-Kutta-Munthe-Kaas, order 4) or "euler" (first order).
     """
 
     duration: float = 10.0
