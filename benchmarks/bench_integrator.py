@@ -156,7 +156,7 @@ def main(argv: list[str] | None = None) -> int:
             walls: dict[str, list[float]] = {name: [] for name in variants}
             cpus: dict[str, list[float]] = {name: [] for name in variants}
             finals: dict[str, np.ndarray] = {}
-            for name, cls in variants.items():  # warm up (numba compiles here)
+            for cls in variants.values():  # warm up (numba compiles here)
                 table["rk4"] = cls
                 run_scenario(scenario, robot, controller, 0.2, settings=settings)
             for i in range(args.repeats):

@@ -195,3 +195,41 @@ class GraspError(FfctError, ValueError):
     Bad grasp frames or kinds, grasp points too close together, or a configuration
     in which the hands are not where the grasp places them.
     """
+
+
+class SimulationDivergedError(FfctError, ArithmeticError):
+    """A closed-loop run stopped because it diverged.
+
+    Attributes:
+        time: Simulated time at which the divergence was detected [s].
+        quantity: What diverged, e.g. "position error of 'right endpoint (circle)'".
+        value: Its value at ``time`` (in the quantity's unit; NaN if non-finite).
+        reason: Which criterion fired, in words.
+        log: The run up to ``time`` (a :class:`~ffct.simulation.simulator.SimulationLog`),
+            for plotting what went wrong; ``None`` if not available.
+    """
+
+    def __init__(self, time: float, quantity: str, value: float, reason: str,
+                 log: object | None = None) -> None:
+        self.time = time
+        self.quantity = quantity
+        self.value = value
+        self.reason = reason
+        self.log = log
+        super().__init__(
+            f"the simulation diverged at t = {time:.3f} s: the {quantity} {reason}; the "
+            "closed loop is unstable or the integration is: lower the gains or raise the "
+            "control rate (the PD loop needs a control rate well above its bandwidth), "
+            "check the torque limits and the controller's model, or raise the physics rate")
+
+
+class FfctWarning(UserWarning):
+    """Root of the warnings ffct issues (results that may be wrong, not errors)."""
+
+
+class SaturationWarning(FfctWarning):
+    """Actuators saturated in a large fraction of a run's control samples."""
+
+
+class SampledLoopWarning(FfctWarning):
+    """The feedback gains make the sampled loop unstable at the chosen control rate."""

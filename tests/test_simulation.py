@@ -95,15 +95,84 @@ def test_the_papers_claim_simplification_below_one_percent_mass_error():
     assert c.simplified_error < 1e-4
 
 
-def test_sensing_and_springs_give_mm_errors_alike_for_both_controllers():
+def _sampled_pd_response(measurement_error, disturbance, rate, kp=100.0, kv=22.0):
+    """Error of one task row of an exact CT loop: ``e'' = a_dist - kp (e + d) - kv e'``.
+
+    The PD acts at the control instants on the *measured* error ``e + d`` and its
+    output is held for a period (the simulator's zero-order hold); the disturbance
+    acceleration is taken at the control instants too.
+    """
+    t = 1.0 / rate
+    a = np.array([[1.0, t], [0.0, 1.0]])
+    b = np.array([t * t / 2.0, t])
+    x, out = np.zeros(2), []
+    for d, f in zip(measurement_error, disturbance, strict=True):
+        out.append(x[0])
+        x = a @ x + b * (f - kp * (x[0] + d) - kv * x[1])
+    return np.array(out)
+
+
+def _predicted_error(run, exact, monitor, imperfections):
+    """What the model implies for ``run``'s position error of one monitor (N, 2) [m].
+
+    With an exact CT controller every task row is the linear PD loop above, so the
+    run's error is the exact run's (the zero-order hold's, tens of micrometres) plus
+    the loop's response to (1) the sensing error of the endpoint, which is the body
+    position's: the vision grid rounds the body position, and every frame moves with
+    it, ``d = round((p - o) / s) s + o - p`` per axis (grid step s, origin o); and
+    (2) the acceleration the unmodelled springs and friction give the endpoint,
+    ``J M^-1 [0; tau_dist]`` on the free-floating plant.
+    """
+    robot = run.setup.plant.robot
+    model, data = robot.model, robot.model.createData()
+    sensor = Sensor(robot, imperfections)
+    steps, offset = sensor.grid_steps, sensor.grid_offset
+    body = run.log.body_position[:, :2]
+    sensing = np.round((body - offset) / steps) * steps + offset - body
+    springs = JointDisturbance(robot, imperfections, run.log.q[0])
+    frame = robot.frame_id(run.setup.monitors[monitor].frame)
+    accel = []
+    for q, v in zip(run.log.q, run.log.v, strict=True):
+        mass = pin.crba(model, data, q)
+        mass = np.triu(mass) + np.triu(mass, 1).T
+        force = np.r_[np.zeros(robot.body_nv), springs.torque(q, v)]
+        jac = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)
+        accel.append(jac[:2] @ np.linalg.solve(mass, force))
+    accel = np.array(accel)
+    return np.stack([exact.log.position_error[:, monitor, a]
+                     + _sampled_pd_response(sensing[:, a], accel[:, a], 60.0)
+                     for a in range(2)], axis=1)
+
+
+def test_sensing_and_springs_give_the_mm_errors_the_model_implies():
+    """Peak-to-peak errors of the circling endpoint as the PD loop predicts them.
+
+    The paper: about 5 mm peak to peak, the same for both controllers. With its
+    imperfections (a 4 x 10 mm vision grid, joint springs and friction), the
+    linear-loop prediction of :func:`_predicted_error` matches the simulated error
+    to 0.05 mm over the whole trajectory and its peak to peak to 2%, so the test
+    pins the value to what the sensing and the springs imply: x 5.45 mm, y 1.73 mm
+    at seed 0. Sensing alone gives x 3.5 mm (the body, moving 2.4 mm in x after the
+    spin-up, crosses a 4 mm grid line: the sensed position jumps by a step) and y
+    1.5 mm (it moves 1.5 mm in y, inside one 10 mm cell); the springs add the rest.
+    """
     imp = combine("paper")
     assert imp.quantization == PAPER_QUANTIZATION and imp.spring > 0
-    runs = [run_scenario("endpoint", "planar-two-arm", c, 8.0, imp).metrics
-            for c in ("full", "simplified")]
-    for axis in ("x", "y"):
-        p2p = [m.position["right endpoint (circle)"][axis].peak_to_peak for m in runs]
-        assert 5e-4 < p2p[0] < 2e-2  # millimetres, as the paper's ~5 mm peak to peak
-        assert p2p[1] == pytest.approx(p2p[0], rel=0.05)  # indistinguishable
+    window = slice(120, None)  # t >= 2 s, the metrics' settle time
+    p2p = {}
+    for controller in ("full", "simplified"):
+        run = run_scenario("endpoint", "planar-two-arm", controller, 8.0, imp)
+        exact = run_scenario("endpoint", "planar-two-arm", controller, 8.0)
+        assert run.metrics.settle == pytest.approx(run.log.t[window][0])
+        error = run.log.position_error[:, 1, :2]
+        predicted = _predicted_error(run, exact, 1, imp)
+        assert np.abs(error - predicted)[window].max() < 5e-5  # [m]
+        p2p[controller] = [run.metrics.position["right endpoint (circle)"][a].peak_to_peak
+                           for a in "xy"]
+        np.testing.assert_allclose(p2p[controller], np.ptp(predicted[window], axis=0),
+                                   rtol=0.02)
+    np.testing.assert_allclose(p2p["full"], [5.45e-3, 1.73e-3], rtol=0.02)
+    np.testing.assert_allclose(p2p["simplified"], p2p["full"], rtol=0.005)  # alike
 
 
 def test_3d_endpoint_scenario_runs():

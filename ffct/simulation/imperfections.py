@@ -70,11 +70,24 @@ class Imperfections:
         if not (math.isfinite(self.mass_error) and self.mass_error > -1):
             raise ConfigurationError("Imperfections.mass_error", "must be > -1 (a relative "
                                      f"error), got {self.mass_error}")
-        if self.quantization is not None and not all(s > 0 for s in self.quantization):
-            raise ConfigurationError("Imperfections.quantization", "grid steps must be "
-                                     f"positive, got {self.quantization}")
-        if self.torque_limit is not None and not self.torque_limit > 0:
-            raise ConfigurationError("Imperfections.torque_limit", "must be positive")
+        if self.quantization is not None and not (
+                isinstance(self.quantization, (tuple, list)) and 1 <= len(self.quantization) <= 3
+                and all(math.isfinite(s) and s > 0 for s in self.quantization)):
+            raise ConfigurationError("Imperfections.quantization", "grid steps must be 1 to 3 "
+                                     f"finite positive lengths [m] (x, y, z), got "
+                                     f"{self.quantization}; None for exact sensing")
+        if self.torque_limit is not None and not (
+                isinstance(self.torque_limit, (int, float)) and math.isfinite(self.torque_limit)
+                and self.torque_limit > 0):
+            raise ConfigurationError("Imperfections.torque_limit", "must be a finite positive "
+                                     f"torque [N m], got {self.torque_limit!r}; None for no "
+                                     "limit")
+        if not isinstance(self.delay, bool):
+            raise ConfigurationError("Imperfections.delay", f"must be True or False, got "
+                                     f"{self.delay!r}")
+        if not isinstance(self.seed, (int, np.integer)) or isinstance(self.seed, bool):
+            raise ConfigurationError("Imperfections.seed", f"must be an integer, got "
+                                     f"{self.seed!r}")
 
     @property
     def any(self) -> bool:
@@ -178,6 +191,16 @@ class Sensor:
                                     len(self._pos))
             self._offset = self.rng.uniform(0.0, 1.0, len(self._pos)) * self._steps
 
+    @property
+    def grid_steps(self) -> np.ndarray | None:
+        """Sensing grid step per body position axis [m] (None: not quantised)."""
+        return None if self._steps is None else self._steps.copy()
+
+    @property
+    def grid_offset(self) -> np.ndarray | None:
+        """Origin of the sensing grid per body position axis [m], drawn from the seed."""
+        return None if self._offset is None else self._offset.copy()
+
     def measure(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The measured ``(q, v)``."""
         if self._exact:
@@ -224,6 +247,13 @@ class JointDisturbance:
         self.mask = np.ones(robot.n_joints)
         if passive is not None and len(passive):
             self.mask[np.asarray(passive) - self.nb] = 0.0
+
+    def potential(self, q: np.ndarray) -> float:
+        """Energy stored in the springs ``1/2 k sum (q - q0)^2`` at ``q`` [J]."""
+        if not self.k:
+            return 0.0
+        dq = pin.difference(self.robot.model, self.q0, q)[self.nb:]
+        return 0.5 * self.k * float(self.mask @ (dq * dq))
 
     def torque(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Disturbance torques (n_joints,) at the state ``(q, v)``."""

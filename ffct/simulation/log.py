@@ -1,0 +1,125 @@
+"""The record of a closed-loop run: :class:`SimulationLog`, with ``.npz`` and CSV files."""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+
+@dataclass(frozen=True)
+class SimulationLog:
+    """Everything a run recorded, at the control instants.
+
+    Shapes: N samples, k monitors. Rotations are rotation vectors (world axes) [rad].
+
+    Attributes:
+        t: Time [s], (N,).
+        q: Configuration, (N, nq).
+        v: Velocity, (N, nv).
+        tau: Applied joint torques (after delay and saturation), (N, n_joints).
+        position: Monitored frame positions [m], (N, k, 3).
+        rotation: Monitored frame orientations, (N, k, 3).
+        reference_position: Reference positions [m], (N, k, 3) (NaN: no reference).
+        reference_rotation: Reference orientations, (N, k, 3) (NaN: none).
+        body_position: Body origin [m], (N, 3).
+        body_rotation: Body orientation, (N, 3).
+        momentum: Linear and angular momentum about the centre of mass, world axes,
+            (N, 6).
+        energy: Kinetic energy [J], (N,).
+        work: Actuator work done so far [J], (N,).
+        labels: Monitor labels.
+        meta: Run description (robot, scenario, controller, imperfections, timing).
+        tau_commanded: Torques sent to the actuators before saturation (after the
+            delay), (N, n_joints); equal to ``tau`` where no actuator saturated.
+            ``None`` in logs written before it was recorded.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    tau: np.ndarray
+    position: np.ndarray
+    rotation: np.ndarray
+    reference_position: np.ndarray
+    reference_rotation: np.ndarray
+    body_position: np.ndarray
+    body_rotation: np.ndarray
+    momentum: np.ndarray
+    energy: np.ndarray
+    work: np.ndarray
+    labels: tuple[str, ...]
+    meta: dict[str, object] = field(default_factory=dict)
+    tau_commanded: np.ndarray | None = None
+
+    @property
+    def position_error(self) -> np.ndarray:
+        """Actual minus reference position [m], (N, k, 3)."""
+        return self.position - self.reference_position
+
+    @property
+    def rotation_error(self) -> np.ndarray:
+        """Orientation error ``log3(R R_ref^T)`` [rad], (N, k, 3) (NaN without reference)."""
+        out = np.full_like(self.rotation, np.nan)
+        for i in range(self.t.size):
+            for j in range(len(self.labels)):
+                ref = self.reference_rotation[i, j]
+                if np.all(np.isfinite(ref)):
+                    out[i, j] = pin.log3(pin.exp3(self.rotation[i, j]) @ pin.exp3(ref).T)
+        return out
+
+    def save_npz(self, path: str | Path) -> Path:
+        """Save every array (and the labels and metadata as strings) to ``.npz``."""
+        path = Path(path)
+        arrays = {k: getattr(self, k) for k in self.__dataclass_fields__
+                  if isinstance(getattr(self, k), np.ndarray)}
+        np.savez_compressed(path, labels=np.array(self.labels),
+                            meta=np.array(repr(self.meta)), **arrays)
+        return path
+
+    def save_csv(self, path: str | Path) -> Path:
+        """Save a flat CSV: one row per sample, named columns with units."""
+        path = Path(path)
+        cols: list[tuple[str, np.ndarray]] = [("t [s]", self.t)]
+        for j, label in enumerate(self.labels):
+            key = label.replace(" ", "_")
+            for a, axis in enumerate("xyz"):
+                cols.append((f"{key}_{axis} [m]", self.position[:, j, a]))
+                cols.append((f"{key}_ref_{axis} [m]", self.reference_position[:, j, a]))
+            for a, axis in enumerate("xyz"):
+                cols.append((f"{key}_rot_{axis} [rad]", self.rotation[:, j, a]))
+        for a, axis in enumerate("xyz"):
+            cols.append((f"body_{axis} [m]", self.body_position[:, a]))
+        for a, axis in enumerate("xyz"):
+            cols.append((f"body_rot_{axis} [rad]", self.body_rotation[:, a]))
+        for a, name in enumerate(("px", "py", "pz", "lx", "ly", "lz")):
+            unit = "kg m/s" if a < 3 else "kg m^2/s"
+            cols.append((f"momentum_{name} [{unit}]", self.momentum[:, a]))
+        cols.append(("kinetic_energy [J]", self.energy))
+        cols.append(("work [J]", self.work))
+        for i in range(self.q.shape[1]):
+            cols.append((f"q{i}", self.q[:, i]))
+        for i in range(self.v.shape[1]):
+            cols.append((f"v{i}", self.v[:, i]))
+        for i in range(self.tau.shape[1]):
+            cols.append((f"tau{i} [N m]", self.tau[:, i]))
+        if self.tau_commanded is not None:
+            for i in range(self.tau_commanded.shape[1]):
+                cols.append((f"tau_commanded{i} [N m]", self.tau_commanded[:, i]))
+        with path.open("w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow([c[0] for c in cols])
+            w.writerows(np.column_stack([c[1] for c in cols]).tolist())
+        return path
+
+    @classmethod
+    def load_npz(cls, path: str | Path) -> SimulationLog:
+        """Read a log written by :meth:`save_npz` (the metadata comes back as text)."""
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files if k not in ("labels", "meta")}
+            return cls(labels=tuple(str(s) for s in z["labels"]),
+                       meta={"text": str(z["meta"])}, **arrays)
+
