@@ -107,8 +107,16 @@ def test_sampled_pd_loop_radius_matches_its_closed_form():
                                                                          rel=1e-12)
     assert sampled_pd_spectral_radius(100.0, 22.0, 60.0) == pytest.approx(0.9015, abs=1e-4)
     assert sampled_pd_spectral_radius(100.0, 22.0, 10.0) == pytest.approx(1.2569, abs=1e-4)
-    # a one-sample delay costs stability margin; the continuous limit is stable
-    assert sampled_pd_spectral_radius(100.0, 22.0, 60.0, delay=True) > 0.9015
+    # a one-sample delay: z X = A X + B U / z with U = -K X, so det(z^2 I - z A + B K) = 0
+    for rate in (30.0, 60.0):
+        t, kp, kv = 1.0 / rate, 100.0, 22.0
+        p11, p12 = np.array([1.0, -1.0, kp * t * t / 2]), np.array([-t, kv * t * t / 2])
+        p21, p22 = np.array([kp * t]), np.array([1.0, -1.0, kv * t])
+        char = np.polysub(np.polymul(p11, p22), np.polymul(p12, p21))
+        radius = np.abs(np.roots(char)).max()
+        assert sampled_pd_spectral_radius(kp, kv, rate, delay=True) == pytest.approx(radius,
+                                                                                     rel=1e-9)
+    assert sampled_pd_spectral_radius(100.0, 22.0, 60.0, delay=True) > 0.905  # less margin
     assert sampled_pd_spectral_radius(100.0, 22.0, 1e5) < 1.0
 
 
