@@ -176,7 +176,8 @@ def _watch(criterion=None, rate=60.0, energy=False):
 
 def _feed(watch, values, rate=60.0, energy=None, work=None):
     for k, e in enumerate(values):
-        found = watch.update(k / rate, np.array([e]), 0.0 if energy is None else energy[k],
+        errors = [e] if watch.quantities else []
+        found = watch.update(k / rate, errors, 0.0 if energy is None else energy[k],
                              0.0 if work is None else work[k])
         if found is not None:
             return found

@@ -190,10 +190,11 @@ class DivergenceWatch:
         self.window = self.samples / control_rate  # [s]
         self.energy = energy
         n = len(self.quantities)
-        self._current = np.zeros(n)
-        self._envelope = np.zeros(n)
-        self._streak = np.zeros(n, dtype=int)
-        self._from = np.zeros(n)  # the envelope when the current streak began
+        # plain lists: a few numbers per control sample, cheaper than numpy calls
+        self._current = [0.0] * n
+        self._envelope = [0.0] * n
+        self._streak = [0] * n
+        self._from = [0.0] * n  # the envelope when the current streak began
         self._count = 0
         self._e0: float | None = None
         self._peak = 0.0
@@ -201,7 +202,7 @@ class DivergenceWatch:
         self._gross = 0.0
         self._work = 0.0
 
-    def update(self, t: float, errors: np.ndarray, energy: float,
+    def update(self, t: float, errors: Sequence[float], energy: float,
                work: float) -> Divergence | None:
         """Take the sample at time ``t`` [s]; returns the divergence, if any.
 
@@ -212,10 +213,15 @@ class DivergenceWatch:
             work: Actuator work done so far [J].
         """
         c = self.criterion
-        if not (np.all(np.isfinite(errors)) and math.isfinite(energy)):
-            bad = [q.name for q, e in zip(self.quantities, errors, strict=True)
-                   if not math.isfinite(e)] or ["mechanical energy"]
-            return Divergence(t, bad[0], math.nan, "is not finite")
+        current = self._current
+        finite = math.isfinite(energy)
+        for i, e in enumerate(errors):
+            if not math.isfinite(e):
+                return Divergence(t, self.quantities[i].name, math.nan, "is not finite")
+            if e > current[i]:
+                current[i] = e
+        if not finite:
+            return Divergence(t, "mechanical energy", math.nan, "is not finite")
         if self.energy:
             if self._e0 is None:
                 self._e0 = energy
@@ -233,7 +239,6 @@ class DivergenceWatch:
                                   "the integration is unstable")
         if not self.quantities:
             return None
-        np.maximum(self._current, errors, out=self._current)
         self._count += 1
         if self._count < self.samples:
             return None
@@ -241,7 +246,7 @@ class DivergenceWatch:
         found = None
         counts = t >= c.start - 1e-9  # this window may grow
         for i, q in enumerate(self.quantities):
-            cur, env = self._current[i], self._envelope[i]
+            cur, env = current[i], self._envelope[i]
             if counts and env > 0 and cur >= c.growth * env:
                 if self._streak[i] == 0:
                     self._from[i] = env
@@ -249,15 +254,15 @@ class DivergenceWatch:
             else:
                 self._streak[i] = 0
             if found is None and self._streak[i] >= c.windows and cur >= q.floor:
-                n = int(self._streak[i])
+                n = self._streak[i]
                 found = Divergence(
-                    t, q.name, float(cur),
+                    t, q.name, cur,
                     f"grew from {q.scale * self._from[i]:.3g} {q.unit} to "
                     f"{q.scale * cur:.3g} {q.unit} in {n * self.window:.3g} s (at least "
                     f"x{c.growth:g} its running maximum in each of {n} consecutive "
                     f"{self.window:.3g} s windows; floor {q.scale * q.floor:.3g} {q.unit})")
             self._envelope[i] = max(env, cur)
-        self._current[:] = 0.0
+            current[i] = 0.0
         return found
 
 

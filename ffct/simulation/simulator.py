@@ -356,7 +356,7 @@ class Simulator:
 
     def _log(self, rows: dict[str, list[np.ndarray]], t: float, q: np.ndarray, v: np.ndarray,
              tau: np.ndarray, commanded: np.ndarray, work: float,
-             data: pin.Data) -> np.ndarray:
+             data: pin.Data) -> list[float]:
         """Record the sample at ``t``; returns the watched tracking errors (SI units)."""
         model = self.robot.model
         pin.framesForwardKinematics(model, data, q)
@@ -372,14 +372,14 @@ class Simulator:
                 continue
             sample = mon.reference(t)
             ref_pos.append(sample.position)
-            errors.append(float(np.linalg.norm(placement.translation - sample.position)))
+            errors.append(math.hypot(*(placement.translation - sample.position)))
             if sample.rotation is None:
                 ref_rot.append(np.full(3, np.nan))
             else:
                 ref_rot.append(pin.log3(sample.rotation))
             if watched:
-                errors.append(0.0 if sample.rotation is None else float(np.linalg.norm(
-                    pin.log3(placement.rotation @ sample.rotation.T))))
+                errors.append(0.0 if sample.rotation is None else math.hypot(
+                    *pin.log3(placement.rotation @ sample.rotation.T)))
         body = data.oMi[self.robot.body_joint_id]
         rows["t"].append(t)
         rows["q"].append(q.copy())
@@ -395,4 +395,4 @@ class Simulator:
         rows["momentum"].append(self.plant.momentum(q, v))
         rows["energy"].append(self.plant.energy(q, v))
         rows["work"].append(work)
-        return np.array(errors)
+        return errors
