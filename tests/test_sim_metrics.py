@@ -159,6 +159,7 @@ def test_quantization_steps_per_axis(robot, steps):
     for axis, step in enumerate(steps):
         measured = []
         others = [i for i in range(n) if i != axis]
+        still = sensor.measure(q0, v)[0][others]  # the other axes' grid points
         for x in np.linspace(0.0, 0.05, 2001):  # the body slides along one axis
             q = q0.copy()
             q[axis] = x
@@ -166,10 +167,7 @@ def test_quantization_steps_per_axis(robot, steps):
             assert abs(q_m[axis] - x) <= step / 2 + 1e-12
             np.testing.assert_array_equal(q_m[n:], q[n:])  # angles exact
             np.testing.assert_array_equal(v_m, v)  # rates exact
-            if measured:  # the other axes stay on their grid point
-                np.testing.assert_array_equal(q_m[others], first[others])
-            else:
-                first = q_m
+            np.testing.assert_array_equal(q_m[others], still)
             measured.append(q_m[axis])
         levels = np.unique(np.round(np.array(measured), 12))
         np.testing.assert_allclose(np.diff(levels), step, rtol=1e-9)
