@@ -123,19 +123,21 @@ def test_sampled_pd_loop_radius_matches_its_closed_form():
 # ---------------------------------------------------------------- divergence
 
 
-@pytest.mark.parametrize(("robot", "controller"), [("planar-two-arm", "full"),
-                                                   ("spacecraft-dual-7dof", "simplified")])
-def test_a_10_hz_loop_is_warned_about_and_stopped_when_it_diverges(robot, controller):
+@pytest.mark.parametrize(("robot", "controller", "duration"), [
+    ("planar-two-arm", "simplified", 4.5), ("planar-two-arm", "full", 10.0),
+    ("spacecraft-dual-7dof", "simplified", 10.0)])
+def test_a_10_hz_loop_is_warned_about_and_stopped_when_it_diverges(robot, controller,
+                                                                   duration):
     """The paper's gains at 10 Hz: the error grows x1.26 per sample until it blows up.
 
-    Without the check this run went on silently to tens of millimetres of error
-    (and, run long enough, to a non-finite state).
+    Without the check the 4.5 s planar simplified run ended silently with a 77 mm
+    error; longer runs reach a non-finite state at about 4.9 s.
     """
-    settings = SimulationSettings(10.0, 1000.0, 10.0)
+    settings = SimulationSettings(duration, 1000.0, 10.0)
     with pytest.warns(SampledLoopWarning, match=r"kp = 100, kv = 22 at 10 Hz make the sampled "
                       r"loop unstable even on an exact model \(spectral radius 1\.26 >= 1"), \
             pytest.raises(SimulationDivergedError) as info:
-        run_scenario("endpoint", robot, controller, 10.0, settings=settings)
+        run_scenario("endpoint", robot, controller, duration, settings=settings)
     err = info.value
     assert 2.5 <= err.time < 5.0  # growth starts after ~2 s; the state overflows at ~4.9 s
     assert err.quantity.startswith("position error of '")
