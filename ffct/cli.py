@@ -143,21 +143,24 @@ def _one_line(exc: BaseException) -> str:
     return " ".join(str(exc).split()) or type(exc).__name__
 
 
-def _one_line_warnings(prog: str) -> Callable[..., None]:
-    """A ``warnings.showwarning`` that prints ffct's warnings as ``PROG: warning: ...``."""
+def _one_line_warnings(prog: str) -> Callable[..., str]:
+    """A ``warnings.formatwarning`` that shows ffct's warnings as ``PROG: warning: ...``.
+
+    Only the format changes (not ``showwarning``), so filters and recorders such as
+    ``warnings.catch_warnings(record=True)`` still see every warning.
+    """
     import warnings
 
     from ffct.errors import FfctWarning
 
-    default = warnings.showwarning
+    default = warnings.formatwarning
 
-    def show(message: Warning | str, category: type[Warning], filename: str, lineno: int,
-             file: object = None, line: str | None = None) -> None:
+    def format_warning(message: Warning | str, category: type[Warning], filename: str,
+                       lineno: int, line: str | None = None) -> str:
         if issubclass(category, FfctWarning):
-            print(f"{prog}: warning: {_one_line(message)}", file=sys.stderr)  # type: ignore[arg-type]
-        else:
-            default(message, category, filename, lineno, file, line)  # type: ignore[arg-type]
-    return show
+            return f"{prog}: warning: {_one_line(message)}\n"  # type: ignore[arg-type]
+        return default(message, category, filename, lineno, line)
+    return format_warning
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -177,8 +180,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args.command_line = shlex.join(["ffct", *argv])
     args.explicit_command = explicit_command(args.parser, args)
     prog = f"ffct {args.command}"
-    showwarning = warnings.showwarning
-    warnings.showwarning = _one_line_warnings(prog)
+    formatwarning = warnings.formatwarning
+    warnings.formatwarning = _one_line_warnings(prog)
     try:
         return int(args.handler(args))
     except FfctError as exc:
@@ -195,7 +198,7 @@ def main(argv: Sequence[str] | None = None) -> int:
               file=sys.stderr)
         return 130
     finally:
-        warnings.showwarning = showwarning
+        warnings.formatwarning = formatwarning
 
 
 if __name__ == "__main__":

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -137,7 +140,9 @@ def test_info_reports_shared_columns_and_repairs(capsys, tmp_path, talos):
     path = tmp_path / "no_limits.urdf"
     path.write_text(text.replace('<limit lower="-3.14159265" upper="3.14159265" effort="20" '
                                  'velocity="6"/>', ""))
-    assert main(["info", str(path), "--base", "planar"]) == 0
-    err = capsys.readouterr().err.splitlines()
+    # a real process: the warnings reach stderr (pytest would record them instead)
+    run = subprocess.run([sys.executable, "-m", "ffct", "info", str(path), "--base", "planar"],
+                         capture_output=True, text=True, check=True)
+    err = run.stderr.splitlines()
     assert len(err) == 4 and all(line.startswith("ffct info: warning: ") for line in err)
     assert "joint 'left_shoulder' (revolute) has no <limit>: treated as unlimited" in err[0]
