@@ -4,6 +4,13 @@ After Koningstein-style Jacobian augmentation and its model simplification (the
 paper in ``shared/paper``): a full-order controller solves momentum-rate rows plus
 endpoint rows for all accelerations; a simplified one neglects body acceleration but
 keeps body velocity, and solves only the fixed-base arm Jacobian.
+
+The names a user needs are importable from ``ffct`` itself: loading robots
+(:func:`load`, :func:`load_robot`), tasks (:class:`EndpointTask` and the others),
+every controller and its :class:`ControlResult`, feedback (:class:`Tracker`,
+:class:`TaskSpacePD`, references), grasped objects, the simulation entry points
+(:func:`run_scenario`, :class:`Simulator`), and every error and warning. They are
+imported on first use, so ``import ffct`` (and ``ffct --help``) stays light.
 """
 
 from __future__ import annotations
@@ -32,6 +39,9 @@ from ffct.errors import (
     NotAffineError,
     PlanarModelError,
     RobotFileError,
+    SampledLoopWarning,
+    SaturationWarning,
+    SimulationDivergedError,
     SingularConfigurationError,
     SweepFileError,
     TaskError,
@@ -42,8 +52,37 @@ from ffct.errors import (
 
 if TYPE_CHECKING:
     from ffct.catalog import load, names, ready_configuration
+    from ffct.controllers import (
+        CONTROLLERS,
+        Controller,
+        ControlResult,
+        CooperativeFullOrderController,
+        CooperativeResult,
+        CooperativeSimplifiedController,
+        FixedBaseController,
+        FullOrderController,
+        KnownBodyAccelerationController,
+        Limits,
+        Posture,
+        SimplifiedController,
+        VelocityNeglectingController,
+        make_controller,
+    )
+    from ffct.feedback import Circle, HoldPoint, TaskSpacePD, Tracker, Trajectory
+    from ffct.objects import CooperativeSystem, Grasp, RigidObject
     from ffct.robot import Arm, Payload, Robot, load_robot
-    from ffct.tasks import BodyTask, CenterOfMassTask, EndpointTask, RelativePoseTask
+    from ffct.simulation.closed_chain import ClosedChainPlant
+    from ffct.simulation.imperfections import Imperfections
+    from ffct.simulation.plant import FreeFloatingPlant
+    from ffct.simulation.scenarios import compare_model_errors, run_scenario
+    from ffct.simulation.simulator import SimulationLog, SimulationSettings, Simulator
+    from ffct.tasks import (
+        BodyTask,
+        CenterOfMassTask,
+        EndpointTask,
+        RelativePoseTask,
+        endpoint_tasks,
+    )
 
 __version__ = "0.1.0"
 
@@ -52,15 +91,46 @@ __version__ = "0.1.0"
 _LAZY = {
     "Arm": "ffct.robot",
     "BodyTask": "ffct.tasks",
+    "CONTROLLERS": "ffct.controllers",
     "CenterOfMassTask": "ffct.tasks",
+    "Circle": "ffct.feedback",
+    "ClosedChainPlant": "ffct.simulation.closed_chain",
+    "ControlResult": "ffct.controllers",
+    "Controller": "ffct.controllers",
+    "CooperativeFullOrderController": "ffct.controllers",
+    "CooperativeResult": "ffct.controllers",
+    "CooperativeSimplifiedController": "ffct.controllers",
+    "CooperativeSystem": "ffct.objects",
     "EndpointTask": "ffct.tasks",
-    "RelativePoseTask": "ffct.tasks",
+    "FixedBaseController": "ffct.controllers",
+    "FreeFloatingPlant": "ffct.simulation.plant",
+    "FullOrderController": "ffct.controllers",
+    "Grasp": "ffct.objects",
+    "HoldPoint": "ffct.feedback",
+    "Imperfections": "ffct.simulation.imperfections",
+    "KnownBodyAccelerationController": "ffct.controllers",
+    "Limits": "ffct.controllers",
     "Payload": "ffct.robot",
+    "Posture": "ffct.controllers",
+    "RelativePoseTask": "ffct.tasks",
+    "RigidObject": "ffct.objects",
     "Robot": "ffct.robot",
+    "SimplifiedController": "ffct.controllers",
+    "SimulationLog": "ffct.simulation.simulator",
+    "SimulationSettings": "ffct.simulation.simulator",
+    "Simulator": "ffct.simulation.simulator",
+    "TaskSpacePD": "ffct.feedback",
+    "Tracker": "ffct.feedback",
+    "Trajectory": "ffct.feedback",
+    "VelocityNeglectingController": "ffct.controllers",
+    "compare_model_errors": "ffct.simulation.scenarios",
+    "endpoint_tasks": "ffct.tasks",
     "load": "ffct.catalog",
     "load_robot": "ffct.robot",
+    "make_controller": "ffct.controllers",
     "names": "ffct.catalog",
     "ready_configuration": "ffct.catalog",
+    "run_scenario": "ffct.simulation.scenarios",
 }
 
 __all__ = [
@@ -69,38 +139,72 @@ __all__ = [
     "ArmNotFoundError",
     "BaseKindError",
     "BodyTask",
+    "CONTROLLERS",
     "CenterOfMassTask",
+    "Circle",
+    "ClosedChainPlant",
     "ClosedFormUnavailableError",
     "ConfigurationError",
+    "ControlResult",
+    "Controller",
+    "CooperativeFullOrderController",
+    "CooperativeResult",
+    "CooperativeSimplifiedController",
+    "CooperativeSystem",
     "EndpointError",
     "EndpointTask",
     "ExecutorError",
     "FfctError",
     "FfctWarning",
+    "FixedBaseController",
     "FrameNotFoundError",
+    "FreeFloatingPlant",
+    "FullOrderController",
+    "Grasp",
     "GraspError",
+    "HoldPoint",
+    "Imperfections",
     "InfeasibleError",
     "InvalidMassError",
     "JointNotFoundError",
+    "KnownBodyAccelerationController",
+    "Limits",
     "LinkInertialError",
     "MasslessJointError",
     "MimicJointError",
     "NotAffineError",
     "Payload",
     "PlanarModelError",
+    "Posture",
     "RelativePoseTask",
+    "RigidObject",
     "Robot",
     "RobotFileError",
+    "SampledLoopWarning",
+    "SaturationWarning",
+    "SimplifiedController",
+    "SimulationDivergedError",
+    "SimulationLog",
+    "SimulationSettings",
+    "Simulator",
     "SingularConfigurationError",
     "SweepFileError",
     "TaskError",
+    "TaskSpacePD",
+    "Tracker",
+    "Trajectory",
     "UnknownRobotError",
     "UrdfError",
     "UrdfRepairWarning",
+    "VelocityNeglectingController",
+    "compare_model_errors",
+    "endpoint_tasks",
     "load",
     "load_robot",
+    "make_controller",
     "names",
     "ready_configuration",
+    "run_scenario",
 ]
 
 
