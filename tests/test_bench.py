@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 
 import numpy as np
@@ -199,7 +200,8 @@ def test_fits_and_takeover_on_synthetic_rows():
 
 
 def test_bench_command_quick_writes_json_and_png(tmp_path, capsys):
-    assert main(["bench", "--quick", "--repeats", "2", "--out", str(tmp_path)]) == 0
+    assert main(["bench", "--quick", "--repeats", "2", "--no-cold-start", "--out",
+                 str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "Whole control step" in out and "spacecraft-dual-7dof" in out and "6132" in out
     payload = json.loads((tmp_path / "bench-quick.json").read_text())
@@ -212,6 +214,11 @@ def test_bench_command_quick_writes_json_and_png(tmp_path, capsys):
         assert r["ratios"]["step:simplified"] == 1.0
         assert r["timings"]["step:full-augmented"]["median"] > 0
         assert all(e < 1e-6 for e in r["torque_error"].values())
+    if importlib.util.find_spec("SPARTpy") and importlib.util.find_spec("pydrake"):
+        spart = next(r for r in payload["rows"] if r["robot"] == "spart-7dof")
+        assert {"step:spartpy", "step:drake"} <= set(spart["timings"])
+        assert max(spart["torque_error"].values()) <= 1e-9
+        assert "URDF repairs" in spart["notes"]["robot"] and "spartpy" in payload["variants"]
     png = (tmp_path / "bench-quick_scaling.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -254,7 +261,11 @@ def test_report_section_renders_the_last_suite_run(tmp_path, monkeypatch):
     from ffct.report import benchmarks
 
     results = tmp_path / "results"
-    assert main(["bench", "--quick", "--repeats", "2", "--no-mujoco", "--out", str(results)]) == 0
+    assert main(["bench", "--quick", "--repeats", "2", "--no-mujoco", "--no-peers",
+                 "--no-cold-start", "--out", str(results)]) == 0
+    suite = json.loads((results / "bench-quick.json").read_text())
+    assert set(suite["variants"]) == {"simplified", "full-augmented", "full-structured",
+                                      "generalized-jacobian"}
     (results / "bench-quick.json").rename(results / "bench.json")
     monkeypatch.setattr(benchmarks, "results_dir", lambda: results)
     res = report.generate_report(tmp_path / "report", fast=True, only=["benchmarks"],

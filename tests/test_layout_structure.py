@@ -72,7 +72,8 @@ def test_registries_are_immutable_and_hold_what_they_name():
             registry["new"] = None  # type: ignore[index]
     assert bench.SUITE_VARIANTS == tuple(v.name for v in bench.VARIANTS)
     assert bench.SUITE_VARIANTS[:3] == ("simplified", "full-augmented", "full-structured")
-    assert {b.name for b in bench.BASELINES} == {"generalized-jacobian", "mujoco"}
+    assert {b.name for b in bench.BASELINES} == {"generalized-jacobian", "spartpy", "drake",
+                                                 "mujoco"}
 
 
 def test_opcount_package_keeps_its_public_names():

@@ -5,6 +5,9 @@
 - The *floor* of a controller step: the summed time of exactly the Pinocchio calls
   the step makes (:func:`pinocchio_floor`), what a compiled implementation would
   still pay, against which the Python overhead of ffct is measured.
+- The *C++ floor*: the same library calls timed inside compiled code, when ffct's
+  compiled backend provides it (:func:`cpp_floor`); a compiled whole step may go
+  below the Python-call floor, so it is measured against this one as well.
 
 These functions reach into the controllers' compiled-path internals, so they change
 with them.
@@ -12,11 +15,13 @@ with them.
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
 
+from ffct.bench.timing import SelfTimed
 from ffct.controllers import (
     Controller,
     FixedBaseController,
@@ -25,7 +30,13 @@ from ffct.controllers import (
 )
 from ffct.tasks import LWA
 
-__all__ = ["full_stage", "pinocchio_floor", "simplified_stage"]
+__all__ = ["CPP_FLOOR_HOOK", "cpp_floor", "full_stage", "pinocchio_floor", "simplified_stage"]
+
+#: Where the compiled backend provides its C++ floor: module and function name. The
+#: function is ``floor_timer(controller, q, v) -> run``, where ``run(n)`` makes the
+#: library calls of ``n`` steps of ``controller`` inside C++ and returns the time per
+#: step [s]; it raises ``ValueError`` for a controller it has no compiled step for.
+CPP_FLOOR_HOOK = ("ffct._native", "floor_timer")
 
 
 def pinocchio_floor(controller: Controller, q: np.ndarray, v: np.ndarray) -> Callable[[], None]:
@@ -53,6 +64,26 @@ def pinocchio_floor(controller: Controller, q: np.ndarray, v: np.ndarray) -> Cal
         pin.rnea(model, data, q, v, qdd)
 
     return floor
+
+
+def cpp_floor(controller: Controller, q: np.ndarray, v: np.ndarray) -> SelfTimed | None:
+    """The C++ floor of ``controller``'s step (:data:`CPP_FLOOR_HOOK`), or None.
+
+    None when ffct has no compiled backend, the backend is not available here (its
+    module's ``available`` is False) or it has no compiled step for this controller.
+    """
+    module, name = CPP_FLOOR_HOOK
+    try:
+        native = importlib.import_module(module)
+    except ImportError:
+        return None
+    timer = getattr(native, name, None)
+    if timer is None or not getattr(native, "available", True):
+        return None
+    try:
+        return SelfTimed(timer(controller, q, v))
+    except ValueError:
+        return None
 
 
 def simplified_stage(c: SimplifiedController, q: np.ndarray, v: np.ndarray,

@@ -11,7 +11,8 @@ import numpy as np
 from ffct.bench.suite import SuiteRow
 from ffct.bench.variants import SUITE_VARIANTS, VARIANTS
 
-__all__ = ["format_floor_table", "format_suite_table", "plot_scaling", "results_dir"]
+__all__ = ["format_floor_table", "format_notes", "format_suite_table", "plot_scaling",
+           "results_dir"]
 
 _SHORT = {v.name: v.short for v in VARIANTS}
 
@@ -21,12 +22,17 @@ def format_suite_table(rows: Sequence[SuiteRow], stage: str = "step",
     """Median time [us] per variant, its spread and its same-run ratio to simplified.
 
     The spread is half the interquartile range over repetitions, relative to the
-    median. ``stage="step"`` also shows the simplified step over its floor.
+    median. Columns: ffct's controllers, then the baselines and peers measured in any
+    row ("-" where a row lacks one). ``stage="step"`` also shows the structured
+    full-order step over the simplified step, the simplified step's floor and the
+    simplified step over it, and, when a row has the compiled backend's C++ floor,
+    the simplified step over that floor.
     """
     variants = [v for v in SUITE_VARIANTS if any(f"{stage}:{v}" in r.timings for r in rows)]
     head = ["robot", "n", "tasks", *[_SHORT[v] for v in variants]]
+    cpp = stage == "step" and any("simplified" in r.cpp_floor_ratios for r in rows)
     if stage == "step":
-        head += ["floor simp", "simp/floor"]
+        head += ["full-str/simp", "floor simp", "simp/floor"] + (["simp/floor-cpp"] if cpp else [])
     body = []
     for r in rows:
         cells = [r.robot, str(r.nv), f"{r.kind} x{r.arms}"]
@@ -35,8 +41,13 @@ def format_suite_table(rows: Sequence[SuiteRow], stage: str = "step",
             cells.append("-" if t is None else f"{t.median:.1f} \u00b1{100 * t.spread / 2:.0f}% "
                          f"({r.ratios[f'{stage}:{v}']:.2f}x)")
         if stage == "step":
-            cells += [f"{r.timings['floor:simplified'].median:.1f}",
+            ratio = r.ratios.get("step:full-structured")
+            cells += ["-" if ratio is None else f"{ratio:.2f}",
+                      f"{r.timings['floor:simplified'].median:.1f}",
                       f"{r.floor_ratios['simplified']:.2f}"]
+            if cpp:
+                c = r.cpp_floor_ratios.get("simplified")
+                cells.append("-" if c is None else f"{c:.2f}")
         body.append(cells)
     if markdown:
         lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -48,14 +59,36 @@ def format_suite_table(rows: Sequence[SuiteRow], stage: str = "step",
 
 
 def format_floor_table(rows: Sequence[SuiteRow]) -> str:
-    """Each variant's step over its own library-call floor (median per repetition)."""
+    """Each variant's step over its own library-call floor (median per repetition).
+
+    With the compiled backend's C++ floor, a second set of columns (``/cpp``) gives
+    each variant's step over it.
+    """
     variants = [v for v in SUITE_VARIANTS if any(v in r.floor_ratios for r in rows)]
-    head = f"{'robot':24s} {'n':>4s} " + " ".join(f"{_SHORT[v]:>10s}" for v in variants)
+    cpp = [v for v in SUITE_VARIANTS if any(v in r.cpp_floor_ratios for r in rows)]
+    columns = [(_SHORT[v], "floor_ratios", v) for v in variants]
+    columns += [(f"{_SHORT[v]}/cpp", "cpp_floor_ratios", v) for v in cpp]
+    head = f"{'robot':24s} {'n':>4s} " + " ".join(f"{c[0]:>14s}" for c in columns)
     lines = [head, "-" * len(head)]
     for r in rows:
-        cells = " ".join(f"{r.floor_ratios[v]:10.2f}" if v in r.floor_ratios else f"{'-':>10s}"
-                         for v in variants)
-        lines.append(f"{r.robot:24s} {r.nv:4d} {cells}")
+        cells = []
+        for _, attr, v in columns:
+            value = getattr(r, attr).get(v)
+            cells.append(f"{'-':>14s}" if value is None else f"{value:14.2f}")
+        lines.append(f"{r.robot:24s} {r.nv:4d} " + " ".join(cells))
+    return "\n".join(lines)
+
+
+def format_notes(rows: Sequence[SuiteRow]) -> str:
+    """The rows' notes (absent baselines, how a robot was loaded), one line each."""
+    seen: dict[str, list[str]] = {}
+    for r in rows:
+        for key, note in r.notes.items():
+            seen.setdefault(f"{key}: {note}", []).append(r.robot)
+    lines = []
+    for text, robots in seen.items():
+        where = "every row" if len(robots) == len(rows) > 1 else ", ".join(dict.fromkeys(robots))
+        lines.append(f"- {text} [{where}]")
     return "\n".join(lines)
 
 

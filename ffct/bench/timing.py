@@ -16,13 +16,18 @@ import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
+from importlib import metadata
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["Timing", "interleaved_samples", "machine_info", "median_ratio", "progress",
-           "time_variants", "timing_of", "write_json"]
+__all__ = ["SelfTimed", "Timing", "interleaved_samples", "machine_info", "median_ratio",
+           "progress", "time_variants", "timing_of", "write_json"]
+
+#: Distributions whose version the results record, when installed (read from their
+#: metadata: nothing is imported).
+RECORDED_DISTRIBUTIONS = ("scipy", "numba", "proxsuite", "mujoco", "spartpy", "drake")
 
 
 def machine_info() -> dict[str, object]:
@@ -38,10 +43,10 @@ def machine_info() -> dict[str, object]:
         pass
     versions: dict[str, str] = {"python": platform.python_version(), "pin": pin.__version__,
                                 "numpy": np.__version__}
-    for mod in ("scipy", "numba", "proxsuite", "mujoco"):
+    for dist in RECORDED_DISTRIBUTIONS:
         try:
-            versions[mod] = __import__(mod).__version__
-        except (ImportError, AttributeError):
+            versions[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
             continue
     threads = {k: os.environ[k] for k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS",
                                           "MKL_NUM_THREADS") if k in os.environ}
@@ -95,33 +100,59 @@ def median_ratio(a: Sequence[float], b: Sequence[float]) -> float:
     return statistics.median(x / y for x, y in zip(a, b, strict=True))
 
 
+@dataclass(frozen=True)
+class SelfTimed:
+    """A variant that times itself inside compiled code (no Python between its calls).
+
+    Attributes:
+        run: ``run(n)`` makes ``n`` calls and returns the time per call [s].
+    """
+
+    run: Callable[[int], float]
+
+    def __call__(self) -> float:
+        """One call; returns its time [s]."""
+        return self.run(1)
+
+
+def _batch(fn: Callable[[], object]) -> Callable[[int], float]:
+    """``batch(n)``: time ``n`` calls of ``fn``, return us per call."""
+    if isinstance(fn, SelfTimed):
+        return lambda n: fn.run(n) * 1e6
+
+    def batch(n: int) -> float:
+        t0 = time.perf_counter_ns()
+        for _ in range(n):
+            fn()
+        return (time.perf_counter_ns() - t0) / n / 1e3
+
+    return batch
+
+
 def interleaved_samples(variants: Mapping[str, Callable[[], object]], repeats: int = 15,
                         target_s: float = 0.01) -> tuple[dict[str, list[float]], dict[str, int]]:
     """Per-call times [us] of each variant, one sample per repetition, interleaved.
 
     Each repetition times a batch of calls of every variant in turn (batch sizes set
     once so that a batch lasts about ``target_s``), so noise hits all variants alike.
+    A :class:`SelfTimed` variant times its own batch (inside compiled code).
 
     Returns:
         Samples per variant and the calls per batch of each.
     """
+    batches = {name: _batch(fn) for name, fn in variants.items()}
     numbers = {}
-    for name, fn in variants.items():
-        fn()  # warm up (compiles kernels, fills caches)
-        t0 = time.perf_counter()
-        n = 0
-        while time.perf_counter() - t0 < target_s / 10 or n == 0:
-            fn()
-            n += 1
-        numbers[name] = max(1, int(n * target_s / max(time.perf_counter() - t0, 1e-9)))
+    for name, batch in batches.items():
+        batch(1)  # warm up (compiles kernels, fills caches)
+        n, spent = 1, batch(1) * 1e-6
+        while spent < target_s / 10:
+            n *= 2
+            spent = batch(n) * n * 1e-6
+        numbers[name] = max(1, int(n * target_s / max(spent, 1e-9)))
     samples: dict[str, list[float]] = {k: [] for k in variants}
     for _ in range(repeats):
-        for name, fn in variants.items():
-            n = numbers[name]
-            t0 = time.perf_counter_ns()
-            for _ in range(n):
-                fn()
-            samples[name].append((time.perf_counter_ns() - t0) / n / 1e3)
+        for name, batch in batches.items():
+            samples[name].append(batch(numbers[name]))
     return samples, numbers
 
 

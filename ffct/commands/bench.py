@@ -22,6 +22,13 @@ def _configure_bench(p: argparse.ArgumentParser) -> None:
                    help="repetitions per case (default 31, quick 3)")
     p.add_argument("--no-mujoco", action="store_true", help="skip the MuJoCo baseline")
     p.add_argument("--no-plot", action="store_true", help="do not draw the scaling plot")
+    p.add_argument("--no-peers", action="store_true",
+                   help="skip the peer toolkits (SPART, Drake; extra 'peers')")
+    cold = p.add_mutually_exclusive_group()
+    cold.add_argument("--no-cold-start", action="store_true",
+                      help="skip the cold-start benchmark (fresh processes, empty caches)")
+    cold.add_argument("--cold-start-only", action="store_true",
+                      help="run only the cold-start benchmark")
 
 
 def _opcount_section() -> tuple[str, dict[str, object]]:
@@ -81,6 +88,10 @@ def _bench(args: argparse.Namespace) -> int:
     if not 1 <= args.max_arms <= MAX_ARMS:
         print(f"ffct bench: error: --max-arms must be in 1..{MAX_ARMS}", file=sys.stderr)
         return 2
+    if not args.no_cold_start:
+        _cold_start(args.quick, Path(args.out))
+        if args.cold_start_only:
+            return 0
     if args.quick:
         cases = (*bench.QUICK_CASES, *bench.family_cases((1, 2, 3)))
         repeats, target_s, stem = args.repeats or 3, 0.002, "bench-quick"
@@ -88,14 +99,18 @@ def _bench(args: argparse.Namespace) -> int:
         cases = (*bench.NAMED_CASES, *bench.family_cases(range(1, args.max_arms + 1)))
         repeats, target_s, stem = args.repeats or 31, 0.005, "bench"
     mujoco = bench.mujoco_available() and not args.no_mujoco
+    baselines = [b.name for b in bench.BASELINES if not (args.no_peers and b.name in bench.PEERS)]
+    cases, skipped = bench.available_cases(cases)
     text, counts = _opcount_section()
     print(text)
     print()
-    rows = bench.run_suite(cases, repeats, target_s, mujoco=mujoco)
+    rows = bench.run_suite(cases, repeats, target_s, mujoco=mujoco, baselines=baselines)
     named = [r for r in rows if not r.family] + [r for r in rows if r.family]
     print("Whole control step, median us per call, +-half the interquartile range, "
           "(ratio to the simplified step, same run):")
     print(bench.format_suite_table(named, "step"))
+    notes = [bench.format_notes(named)] + [f"- {k}: skipped, {v}" for k, v in skipped.items()]
+    print("\n".join(n for n in notes if n))
     print()
     print("Jacobian-solve stage alone, median us (ratio to the simplified stage):")
     print(bench.format_suite_table(named, "stage"))
@@ -116,11 +131,14 @@ def _bench(args: argparse.Namespace) -> int:
     payload = {"benchmark": "suite", "mode": "quick" if args.quick else "full",
                "unit": "us per call", "repeats": repeats, "batch_s": target_s,
                "variants": {v: bench.VARIANT_NOTES[v] for v in bench.SUITE_VARIANTS
-                            if mujoco or v != "mujoco"},
+                            if any(f"step:{v}" in r.timings for r in rows)},
+               "skipped": skipped,
                "stages": {"step": "the whole compute() call",
                           "stage": "the Jacobian-solve stage alone: from the library's rows "
                                    "(Jacobians, drift, mass matrix) to accelerations",
-                          "floor": "the summed library calls (Pinocchio or MuJoCo) of the step"},
+                          "floor": "the summed library calls (Pinocchio or MuJoCo) of the step",
+                          "floor-cpp": "the same library calls timed inside compiled code "
+                                       "(when ffct's compiled backend provides it)"},
                "opcount": counts, "rows": rows, "fits": fits, "solve_takeover_n": takeover}
     path = bench.write_json(out / f"{stem}.json", payload)
     print(f"wrote {path}")
@@ -131,3 +149,16 @@ def _bench(args: argparse.Namespace) -> int:
             print("no plot: matplotlib is not installed (pip install 'ffct[plot]')",
                   file=sys.stderr)
     return 0
+
+
+def _cold_start(quick: bool, out: Path) -> None:
+    """Run the cold-start benchmark, print it and write ``cold_start[-quick].json``."""
+    from ffct import bench
+
+    mode = "quick" if quick else "full"
+    payload = bench.run_cold_start(1 if quick else 5, warm=True, no_bytecode=not quick,
+                                   progress=bench.timing.progress)
+    print(bench.format_cold_start(payload))
+    stem = "cold_start-quick" if quick else "cold_start"
+    print(f"wrote {bench.write_json(out / f'{stem}.json', {'mode': mode, **payload})}")
+    print()
