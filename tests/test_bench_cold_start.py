@@ -80,3 +80,25 @@ def test_each_repetition_starts_from_empty_caches(tmp_path):
                    "[sys.pycache_prefix, sys.dont_write_bytecode]))"], env["ffct, no bytecode"],
         tmp_path)
     assert json.loads(out) == [prefix, True]
+
+
+def test_text_shows_each_program_against_its_own_reference():
+    wall = {"python": 0.05, "import pinocchio": 0.5, "ffct": 20.0,
+            "ffct, warm numba cache": 2.0, "import pinocchio, no bytecode": 1.0,
+            "ffct, no bytecode": 25.0, "ffct --help": 0.9}
+    ratios = {"ffct / import pinocchio": 40.0, "ffct, warm numba cache / import pinocchio": 4.0,
+              "ffct, no bytecode / import pinocchio, no bytecode": 25.0}
+    stages = dict.fromkeys(STAGES, 0.5)
+    payload = {"repeats": 5, "backend": "numba", "load_average": {"before": [4.0, 4, 4]},
+               "robot": "spacecraft-dual-7dof", "median_wall_s": wall, "ratios": ratios,
+               "cpu_ratios": {k: v + 1 for k, v in ratios.items()}, "target_ratio": 3.0,
+               "stages_s": {"ffct": stages},
+               "help": {"median_wall_s": 0.9, "imports": {"pinocchio": True, "numba": False}}}
+    lines = cold_start.format_cold_start(payload).splitlines()
+    assert lines[0].startswith("Cold start, fresh processes (median of 5, interleaved; "
+                               "backend numba; load average 4.0)")
+    assert lines[3].split() == ["ffct,", "empty", "numba", "cache", "20.00", "s", "40.00x",
+                                "(CPU", "41.00x;", "target", "<=", "3)"]
+    assert lines[4].strip().startswith("import ffct 0.50, import controllers 0.50")
+    assert lines[7].split()[-6:-4] == ["25.00x", "(CPU"]  # against pinocchio without bytecode
+    assert lines[-1].split()[-5:] == ["imports", "pinocchio:", "yes,", "numba:", "no"]

@@ -243,10 +243,12 @@ def run_cold_start(repeats: int = 5, warm: bool = True, no_bytecode: bool = True
         modules = help_imports(repetition_runs(root, False, False)[-1][2], work)
     load_after = os.getloadavg()
     programs = list(wall)
+    # each ffct program against the reference run with the same bytecode policy
+    same = [p for p in programs if p.startswith("ffct") and p != "ffct, no bytecode"]
     ratios = {f"{p} / import pinocchio": _median_ratio(wall[p], wall["import pinocchio"])
-              for p in programs if p.startswith("ffct")}
+              for p in same}
     cpu_ratios = {f"{p} / import pinocchio": _median_ratio(cpu[p], cpu["import pinocchio"])
-                  for p in programs if p.startswith("ffct")}
+                  for p in same}
     if no_bytecode:
         ref = wall["import pinocchio, no bytecode"]
         ratios["ffct, no bytecode / import pinocchio, no bytecode"] = _median_ratio(
