@@ -24,8 +24,15 @@ def _configure_bench(p: argparse.ArgumentParser) -> None:
                    help="repetitions per case (default 31, quick 3)")
     p.add_argument("--no-mujoco", action="store_true", help="skip the MuJoCo baseline")
     p.add_argument("--no-plot", action="store_true", help="do not draw the scaling plot")
-    add_out_argument(p, DEFAULT_RESULTS, "bench.json and bench_scaling.png (what ffct "
-                     "reproduce --bench-results reads)")
+    p.add_argument("--no-peers", action="store_true",
+                   help="skip the peer toolkits (SPART, Drake; extra 'peers')")
+    cold = p.add_mutually_exclusive_group()
+    cold.add_argument("--no-cold-start", action="store_true",
+                      help="skip the cold-start benchmark (fresh processes, empty caches)")
+    cold.add_argument("--cold-start-only", action="store_true",
+                      help="run only the cold-start benchmark")
+    add_out_argument(p, DEFAULT_RESULTS, "bench.json, bench_scaling.png and cold_start.json "
+                     "(what ffct reproduce --bench-results reads)")
 
 
 def _opcount_section() -> tuple[str, dict[str, object]]:
@@ -84,6 +91,34 @@ def _bench(args: argparse.Namespace) -> int:
 
     if not 1 <= args.max_arms <= MAX_ARMS:
         raise UsageError(f"--max-arms must be in 1..{MAX_ARMS}, got {args.max_arms}")
+    record = arguments_record(args)
+    cold = None if args.no_cold_start else _cold_start(args.quick)
+    payload = None
+    if not args.cold_start_only:
+        payload = _suite(args, record)
+    with RunOutput(args.out, "bench", record) as run:
+        if cold is not None:
+            stem = "cold_start-quick" if args.quick else "cold_start"
+            bench.write_json(run.dir / f"{stem}.json", {"arguments": record, **cold})
+        if payload is not None:
+            bench.write_json(run.dir / "bench.json", payload)
+            if not args.no_plot:
+                try:
+                    bench.plot_scaling(payload["rows"], run.dir / "bench_scaling.png")
+                except ImportError:
+                    print("no plot: matplotlib is not installed (pip install 'ffct[plot]')",
+                          file=sys.stderr)
+    for name in run.files:
+        print(f"wrote {args.out / name}")
+    if payload is not None:
+        print(f"ffct reproduce --bench-results {args.out} puts these results in the report")
+    return 0
+
+
+def _suite(args: argparse.Namespace, record: dict[str, object]) -> dict[str, object]:
+    """Run the suite, print its tables; the ``bench.json`` payload."""
+    from ffct import bench
+
     if args.quick:
         cases = (*bench.QUICK_CASES, *bench.family_cases((1, 2, 3)))
         repeats, target_s = args.repeats or 3, 0.002
@@ -91,12 +126,15 @@ def _bench(args: argparse.Namespace) -> int:
         cases = (*bench.NAMED_CASES, *bench.family_cases(range(1, args.max_arms + 1)))
         repeats, target_s = args.repeats or 31, 0.005
     mujoco = bench.mujoco_available() and not args.no_mujoco
+    baselines = [b.name for b in bench.BASELINES if not (args.no_peers and b.name in bench.PEERS)]
+    cases, skipped = bench.available_cases(cases)
     text, counts = _opcount_section()
     print(text)
     print()
     progress = StepProgress("bench", args.quiet)
     try:
-        rows = bench.run_suite(cases, repeats, target_s, mujoco=mujoco, progress=progress)
+        rows = bench.run_suite(cases, repeats, target_s, mujoco=mujoco, baselines=baselines,
+                               progress=progress)
     finally:
         progress.close()
     named = [r for r in rows if not r.family] + [r for r in rows if r.family]
@@ -109,6 +147,8 @@ def _bench(args: argparse.Namespace) -> int:
     print()
     print("Each step over its own library-call floor (median per repetition):")
     print(bench.format_floor_table(named))
+    notes = [bench.format_notes(named)] + [f"- {k}: skipped, {v}" for k, v in skipped.items()]
+    print("\n".join(n for n in notes if n))
     fam_n = sorted(r.nv for r in rows if r.family)
     fits = {"all": bench.fit_exponents(rows),
             "large_n": bench.fit_exponents(rows, min_n=fam_n[len(fam_n) // 2]) if fam_n else []}
@@ -119,25 +159,26 @@ def _bench(args: argparse.Namespace) -> int:
         print(f"  {a.key:28s} {a.exponent:5.2f} / {b.exponent:5.2f}")
     print("Smallest n where the solve stage costs more than the step's floor: "
           + ", ".join(f"{v} {'-' if n is None else n}" for v, n in takeover.items()))
-    record = arguments_record(args)
-    payload = {"benchmark": "suite", "arguments": record, "mode": "quick" if args.quick else "full",
-               "unit": "us per call", "repeats": repeats, "batch_s": target_s,
-               "variants": {v: bench.VARIANT_NOTES[v] for v in bench.SUITE_VARIANTS
-                            if mujoco or v != "mujoco"},
-               "stages": {"step": "the whole compute() call",
-                          "stage": "the Jacobian-solve stage alone: from the library's rows "
-                                   "(Jacobians, drift, mass matrix) to accelerations",
-                          "floor": "the summed library calls (Pinocchio or MuJoCo) of the step"},
-               "opcount": counts, "rows": rows, "fits": fits, "solve_takeover_n": takeover}
-    with RunOutput(args.out, "bench", record) as run:
-        bench.write_json(run.dir / "bench.json", payload)
-        if not args.no_plot:
-            try:
-                bench.plot_scaling(rows, run.dir / "bench_scaling.png")
-            except ImportError:
-                print("no plot: matplotlib is not installed (pip install 'ffct[plot]')",
-                      file=sys.stderr)
-    for name in run.files:
-        print(f"wrote {args.out / name}")
-    print(f"ffct reproduce --bench-results {args.out} puts these results in the report")
-    return 0
+    return {"benchmark": "suite", "arguments": record, "mode": "quick" if args.quick else "full",
+            "unit": "us per call", "repeats": repeats, "batch_s": target_s,
+            "variants": {v: bench.VARIANT_NOTES[v] for v in bench.SUITE_VARIANTS
+                         if any(f"step:{v}" in r.timings for r in rows)},
+            "skipped": skipped,
+            "stages": {"step": "the whole compute() call",
+                       "stage": "the Jacobian-solve stage alone: from the library's rows "
+                                "(Jacobians, drift, mass matrix) to accelerations",
+                       "floor": "the summed library calls (Pinocchio or MuJoCo) of the step",
+                       "floor-cpp": "the same library calls timed inside compiled code "
+                                    "(when ffct's compiled backend provides it)"},
+            "opcount": counts, "rows": rows, "fits": fits, "solve_takeover_n": takeover}
+
+
+def _cold_start(quick: bool) -> dict[str, object]:
+    """Run the cold-start benchmark (fresh processes, empty caches) and print it."""
+    from ffct import bench
+
+    payload = bench.run_cold_start(1 if quick else 5, warm=True, no_bytecode=not quick,
+                                   progress=bench.timing.progress)
+    print(bench.format_cold_start(payload))
+    print()
+    return {"mode": "quick" if quick else "full", **payload}
