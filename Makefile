@@ -13,7 +13,7 @@ MODULES := $(VENV)/.ffct-modules
 _ := $(shell mkdir -p $(VENV) && find ffct -name '*.py' | LC_ALL=C sort > $(MODULES).new \
        && (cmp -s $(MODULES).new $(MODULES) || mv $(MODULES).new $(MODULES)); rm -f $(MODULES).new)
 
-.PHONY: run test lint bench clean venv
+.PHONY: run test lint bench clean venv docs
 
 $(STAMP): pyproject.toml CMakeLists.txt $(wildcard urdf/*.urdf) $(MODULES)
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -32,6 +32,15 @@ test: $(STAMP)
 # one BLAS thread: the baselines' numpy solves must not spin a second thread on 2 cores
 bench: $(STAMP)
 	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/ffct bench
+
+# the documentation site (MkDocs + mkdocstrings), warnings are errors: site/index.html
+DOCS_STAMP := $(VENV)/.ffct-docs-installed
+$(DOCS_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[$(EXTRAS),docs]'
+	@touch $(DOCS_STAMP)
+
+docs: $(DOCS_STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
 
 lint: $(STAMP)
 	$(BIN)/ruff check ffct tests benchmarks urdf

@@ -234,8 +234,8 @@ def load_robot(
             malformed file (the message names the element).
         MimicJointError: A mimic joint whose leader is not locked.
         MasslessJointError: Moving joints that move no mass.
-        PlanarModelError, EndpointError, FrameNotFoundError, JointNotFoundError,
-        ConfigurationError, InvalidMassError: See :class:`Robot`.
+        PlanarModelError, EndpointError, FrameNotFoundError: See :class:`Robot`.
+        JointNotFoundError, ConfigurationError, InvalidMassError: See :class:`Robot`.
     """
     model = build_model(urdf, base, locked_joints)
     return Robot(model, base, name=name, endpoints=endpoints, source=str(urdf),

@@ -103,8 +103,8 @@ def validate_model(model: pin.Model, base: str, robot: str) -> None:
     """Run every check of this module on ``model`` (see the module docstring).
 
     Raises:
-        BaseKindError, PlanarModelError, MimicJointError, InvalidMassError,
-        MasslessJointError: The first check that fails.
+        BaseKindError, PlanarModelError, MimicJointError: The first check that fails.
+        InvalidMassError, MasslessJointError: The first check that fails.
     """
     check_root(model, base)
     if base == "planar":
