@@ -94,43 +94,35 @@ def convert_roles(root: griffe.Object, obj: griffe.Object, text: str,
 
 
 def convert_tables(text: str) -> str:
-    """reST simple tables (border, header, border, rows, border) to Markdown tables."""
+    """Turn reST simple tables (border, header, border, rows, border) into Markdown tables."""
     lines = text.splitlines()
     out: list[str] = []
     i = 0
     while i < len(lines):
-        m = BORDER.match(lines[i])
-        if not m:
+        top = BORDER.match(lines[i])
+        border = lines[i].strip()
+        is_table = top and i + 2 < len(lines) and lines[i + 2].strip() == border
+        bottom = next((k for k in range(i + 3, len(lines)) if lines[k].strip() == border),
+                      None) if is_table else None
+        if bottom is None:
             out.append(lines[i])
             i += 1
             continue
-        border = lines[i]
-        spans = [(s.start(), s.end()) for s in re.finditer(r"=+", border)]
-        body_end = next((k for k in range(i + 1, len(lines)) if lines[k].strip() == border.strip()
-                         and k > i + 2 and lines[k - 1].strip()
-                         and (k + 1 == len(lines) or not BORDER.match(lines[k + 1] or ""))),
-                        None)
-        if body_end is None:
-            out.append(lines[i])
-            i += 1
-            continue
+        starts = [m.start() for m in re.finditer(r"=+", lines[i])]
         rows: list[list[str]] = []
-        for line in lines[i + 1:body_end]:
-            if BORDER.match(line):
-                continue
-            cells = []
-            for n, (a, b) in enumerate(spans):
-                end = spans[n + 1][0] if n + 1 < len(spans) else len(line)
-                cells.append(line[a:end].strip())
-            if rows and not cells[0] and len(rows) > 1:  # continuation line
+        for k in (i + 1, *range(i + 3, bottom)):
+            line = lines[k]
+            cells = [line[a:b].strip() for a, b in zip(starts, [*starts[1:], None],
+                                                           strict=True)]
+            if k > i + 3 and not cells[0]:  # a continuation line of the previous row
                 rows[-1] = [f"{x} {y}".strip() for x, y in zip(rows[-1], cells, strict=True)]
             else:
                 rows.append(cells)
-        indent = m.group(1)
+        indent = top.group(1)
         out.append(indent + "| " + " | ".join(rows[0]) + " |")
-        out.append(indent + "|" + "---|" * len(spans))
+        out.append(indent + "|" + "---|" * len(starts))
         out += [indent + "| " + " | ".join(r) + " |" for r in rows[1:]]
-        i = body_end + 1
+        i = bottom + 1
     return "\n".join(out)
 
 
