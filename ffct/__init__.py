@@ -6,6 +6,7 @@ endpoint rows for all accelerations; a simplified one neglects body acceleration
 keeps body velocity, and solves only the fixed-base arm Jacobian.
 """
 
+from ffct import _native as _native  # the compiled step, or one warning line without it
 from ffct.catalog import load, names, ready_configuration
 from ffct.errors import (
     AnalysisError,
