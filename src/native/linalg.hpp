@@ -2,8 +2,8 @@
 // condition estimate the controllers compare with their limit.
 //
 // Convention (shared with the Python path): a condition estimate is a 1-norm condition
-// number (LAPACK xGECON's Hager-Higham estimator, Eigen's rcond()); +inf for an exactly
-// singular matrix; NaN when an input was not finite.
+// number, exact for small matrices, else LAPACK xGECON's Hager-Higham estimate; +inf
+// for an exactly singular matrix; NaN when an input was not finite.
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -33,19 +33,58 @@ inline double worse(double a, double b) {
   return std::max(a, b);
 }
 
+/// 1-norm of a matrix (largest absolute column sum).
+inline double norm1(const ConstMatrixRef& a) {
+  return a.size() ? a.cwiseAbs().colwise().sum().maxCoeff() : 0.0;
+}
+
+/// Largest order whose inverse is formed exactly for its 1-norm; above it, the
+/// Hager-Higham estimate (LAPACK xLACON), a few solves instead of n. Eigen's own
+/// rcond() allocates its vectors at every call, which costs more than a 7 x 7 solve.
+inline constexpr Index kExactInverseMax = 12;
+
+/// Hager's estimate of ``|A^-1|_1`` as refined by Higham (LAPACK xLACON), from
+/// ``solve(x)`` (x <- A^-1 x) and ``solve_t(x)`` (x <- A^-T x); x and y are n-vectors
+/// of work space.
+template <typename Solve, typename SolveT>
+double inverse_norm1_estimate(Solve&& solve, SolveT&& solve_t, Vector& x, Vector& y) {
+  const Index n = x.size();
+  x.setConstant(1.0 / static_cast<double>(n));
+  double est = 0.0;
+  Index last = -1;
+  for (int it = 0; it < 5; ++it) {
+    y = x;
+    solve(y);
+    est = y.lpNorm<1>();
+    for (Index i = 0; i < n; ++i) x[i] = y[i] >= 0.0 ? 1.0 : -1.0;
+    solve_t(x);
+    Index j = 0;
+    const double zmax = x.cwiseAbs().maxCoeff(&j);
+    if (it > 0 && (j == last || zmax <= est)) break;
+    last = j;
+    x.setZero();
+    x[j] = 1.0;
+  }
+  // Higham's alternative vector guards against the estimator's rare failures
+  const double step = 1.0 / static_cast<double>(std::max<Index>(n - 1, 1));
+  for (Index i = 0; i < n; ++i) y[i] = (i % 2 == 0 ? 1.0 : -1.0) * (1.0 + i * step);
+  solve(y);
+  return std::max(est, 2.0 * y.lpNorm<1>() / (3.0 * static_cast<double>(n)));
+}
+
 /// Square solve ``A x = b`` by Gaussian elimination with partial pivoting: the
 /// paper's Eqs. (5), (8) and (12).
 class SquareSolver {
  public:
-  explicit SquareSolver(Index n = 0) : lu_(n) {}
+  explicit SquareSolver(Index n = 0) : lu_(n), inv_(n, n), x_(n), y_(n) {}
 
   /// Factor ``a`` (n x n); returns its condition estimate.
   double factor(const ConstMatrixRef& a) {
     if (!a.allFinite()) return kNaN;
+    const double anorm = norm1(a);
     lu_.compute(a);
     if ((lu_.matrixLU().diagonal().array() == 0.0).any()) return kInf;
-    const double rc = lu_.rcond();
-    return rc > 0.0 ? 1.0 / rc : kInf;
+    return anorm * inverse_norm1();
   }
 
   /// ``b <- A^-1 b`` for one or several right-hand sides (columns of b).
@@ -56,8 +95,28 @@ class SquareSolver {
     lu_.matrixLU().template triangularView<Eigen::Upper>().solveInPlace(b);
   }
 
+  /// ``b <- A^-T b``.
+  template <typename Rhs>
+  void solve_transposed_in_place(Rhs&& b) const {
+    lu_.matrixLU().template triangularView<Eigen::Upper>().transpose().solveInPlace(b);
+    lu_.matrixLU().template triangularView<Eigen::UnitLower>().transpose().solveInPlace(b);
+    b = lu_.permutationP().transpose() * b;
+  }
+
  private:
+  double inverse_norm1() {
+    if (lu_.rows() <= kExactInverseMax) {
+      inv_.setIdentity();
+      solve_in_place(inv_);
+      return norm1(inv_);
+    }
+    return inverse_norm1_estimate([this](Vector& v) { solve_in_place(v); },
+                                  [this](Vector& v) { solve_transposed_in_place(v); }, x_, y_);
+  }
+
   Eigen::PartialPivLU<Matrix> lu_;
+  Matrix inv_;
+  Vector x_, y_;
 };
 
 /// Least-norm (``damping2 = 0``) or damped least-squares solve for a wide ``A`` (m <= n):
@@ -65,19 +124,18 @@ class SquareSolver {
 /// when undamped). One Cholesky factor ``L L^T`` of the Gram matrix ``G``.
 class LeastNormSolver {
  public:
-  explicit LeastNormSolver(Index m = 0) : gram_(m, m), llt_(m), y_(m) {}
+  explicit LeastNormSolver(Index m = 0) : gram_(m, m), llt_(m), inv_(m, m), x_(m), y_(m) {}
 
   /// Factor ``G = A A^T + damping2 I``; returns the square root of cond_1(G), which
   /// approximates cond(A) (exactly so in the 2-norm).
   double factor(const ConstMatrixRef& a, double damping2) {
     if (!a.allFinite()) return kNaN;
-    gram_.setZero();
-    gram_.diagonal().setConstant(damping2);
-    gram_.selfadjointView<Eigen::Lower>().rankUpdate(a);
+    gram_.noalias() = a * a.transpose();
+    gram_.diagonal().array() += damping2;
+    const double gnorm = norm1(gram_);
     llt_.compute(gram_);
     if (llt_.info() != Eigen::Success) return kInf;
-    const double rc = llt_.rcond();
-    return rc > 0.0 ? std::sqrt(1.0 / rc) : kInf;
+    return std::sqrt(gnorm * inverse_norm1());
   }
 
   /// ``x = A^T G^-1 r`` with the factor of :func:`factor`.
@@ -100,9 +158,22 @@ class LeastNormSolver {
   }
 
  private:
+  /// ``|G^-1|_1``: exactly from ``X = L^-1`` as ``|X^T X|_1`` for small m, else estimated.
+  double inverse_norm1() {
+    if (gram_.rows() <= kExactInverseMax) {
+      inv_.setIdentity();
+      llt_.matrixL().solveInPlace(inv_);
+      gram_.noalias() = inv_.transpose() * inv_;  // G^-1 (the Gram matrix is not needed now)
+      return norm1(gram_);
+    }
+    auto solve = [this](Vector& v) { llt_.solveInPlace(v); };
+    return inverse_norm1_estimate(solve, solve, x_, y_);
+  }
+
   Matrix gram_;
   Eigen::LLT<Matrix, Eigen::Lower> llt_;
-  Vector y_;
+  Matrix inv_;
+  Vector x_, y_;
 };
 
 }  // namespace ffct::native

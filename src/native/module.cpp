@@ -62,6 +62,16 @@ struct PyStep {
     return nb::make_tuple(f, a, cond);
   }
 
+  double time_compute(nb::handle q, nb::handle v, nb::handle desired, nb::handle extra, long n) {
+    const double* pe = extra.is_none() ? nullptr : input(extra, nextra, "extra");
+    return step.time_compute(input(q, nq, "q"), input(v, nv, "v"),
+                             input(desired, m, "desired_accel"), pe, n);
+  }
+
+  double time_floor(const std::string& which, nb::handle q, nb::handle v, long n) {
+    return step.time_floor(which, input(q, nq, "q"), input(v, nv, "v"), n);
+  }
+
   nb::object rnea(nb::handle q, nb::handle v, nb::handle a) {
     double* tau;
     nb::object out = output(nv, &tau);
@@ -115,6 +125,10 @@ NB_MODULE(_native_ext, m) {
       .def(nb::init<nb::handle, const StepSpec&>(), nb::arg("model"), nb::arg("spec"))
       .def("compute", &PyStep::compute, nb::arg("q"), nb::arg("v"), nb::arg("desired"),
            nb::arg("extra").none() = nb::none())
+      .def("time_compute", &PyStep::time_compute, nb::arg("q"), nb::arg("v"),
+           nb::arg("desired"), nb::arg("extra").none(), nb::arg("n"))
+      .def("time_floor", &PyStep::time_floor, nb::arg("which"), nb::arg("q"), nb::arg("v"),
+           nb::arg("n"))
       .def("rnea", &PyStep::rnea)
       .def("crba", &PyStep::crba)
       .def("inertias_and_placements",

@@ -35,6 +35,7 @@
 #include <pinocchio/algorithm/rnea.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <stdexcept>
 
 #include "rows.hpp"
@@ -256,6 +257,58 @@ std::string Step::solver() const { return impl_->solver->name(); }
 double Step::compute(const double* q, const double* v, const double* desired, const double* extra,
                      double* force, double* qdd) {
   return impl_->compute(q, v, desired, extra, force, qdd);
+}
+
+double Step::time_compute(const double* q, const double* v, const double* desired,
+                          const double* extra, long n) {
+  const Index nv = impl_->model.nv;
+  Vector force(nv), qdd(nv);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long i = 0; i < n; ++i) impl_->compute(q, v, desired, extra, force.data(), qdd.data());
+  const std::chrono::duration<double> dt = std::chrono::steady_clock::now() - t0;
+  return dt.count() / static_cast<double>(n);
+}
+
+double Step::time_floor(const std::string& which, const double* q_, const double* v_, long n) {
+  Impl& s = *impl_;
+  const Model& m = s.model;
+  Data& d = s.spare;
+  const Vector q = s.map(q_, m.nq), v = s.map(v_, m.nv), a = Vector::Zero(m.nv);
+  Eigen::Matrix<double, 6, Eigen::Dynamic> jac = Eigen::MatrixXd::Zero(6, m.nv), djac = jac;
+  const auto lwa = pinocchio::LOCAL_WORLD_ALIGNED;
+  std::vector<pinocchio::FrameIndex> frames;
+  for (const TaskSpec& t : s.spec.tasks) frames.push_back(t.frame_id);
+  double sink = 0.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (which == "numba-simplified" || which == "numba-full-order") {
+    const bool full = which == "numba-full-order";
+    for (long i = 0; i < n; ++i) {
+      if (full) pinocchio::computeCentroidalMapTimeVariation(m, d, q, v);
+      else pinocchio::computeJointJacobiansTimeVariation(m, d, q, v);
+      for (auto f : frames) {
+        pinocchio::getFrameJacobian(m, d, f, lwa, jac);
+        pinocchio::getFrameJacobianTimeVariation(m, d, f, lwa, djac);
+      }
+      pinocchio::rnea(m, d, q, v, a);
+      sink += d.tau[0];
+    }
+  } else if (which == "step") {
+    for (long i = 0; i < n; ++i) {
+      s.kinematics(q, v);
+      for (auto f : frames) {
+        pinocchio::getFrameJacobian(m, s.data, f, lwa, jac);
+        sink += pinocchio::getFrameClassicalAcceleration(m, s.data, f, lwa).linear()[0];
+      }
+      pinocchio::rnea(m, s.data, q, v, a);
+      sink += s.data.tau[0];
+    }
+  } else {
+    throw std::invalid_argument("unknown floor '" + which +
+                                "'; floors are: numba-simplified, numba-full-order, step");
+  }
+  const std::chrono::duration<double> dt = std::chrono::steady_clock::now() - t0;
+  if (std::isnan(sink)) d.tau.setZero();  // keeps the loop's results observable
+  return dt.count() / static_cast<double>(n);
 }
 
 void Step::rnea(const double* q, const double* v, const double* a, double* tau) const {

@@ -58,6 +58,15 @@ class Step {
   double compute(const double* q, const double* v, const double* desired, const double* extra,
                  double* force, double* qdd);
 
+  // Benchmarks: mean seconds per call over n calls, timed in C++ (no Python in between).
+  double time_compute(const double* q, const double* v, const double* desired,
+                      const double* extra, long n);
+  /// The Pinocchio calls of a step alone: "numba-simplified" (the numba controllers'
+  /// computeJointJacobiansTimeVariation, frame Jacobians and their time variation,
+  /// rnea), "numba-full-order" (computeCentroidalMapTimeVariation, ...), or "step" (the
+  /// calls this step makes: its kinematics pass, frame rows, rnea).
+  double time_floor(const std::string& which, const double* q, const double* v, long n);
+
   // The step's own model, for checks that it is the Python side's.
   void rnea(const double* q, const double* v, const double* a, double* tau) const;
   void crba(const double* q, double* mass) const;  ///< upper triangle filled both ways
