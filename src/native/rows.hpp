@@ -9,8 +9,7 @@
 // plus the pass it needs in Pass.
 #pragma once
 
-#include <pinocchio/multibody/data.hpp>
-#include <pinocchio/multibody/model.hpp>
+#include <pinocchio/multibody.hpp>
 
 #include <vector>
 

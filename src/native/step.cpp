@@ -180,12 +180,38 @@ struct Step::Impl {
 
   /// The shared kinematics pass: everything the row sources read, at qdd = 0.
   void kinematics(const Vector& q_, const Vector& v_) {
+    // placements, velocities and accelerations at qdd = 0 (the frames' drift, Eq. 3),
+    // then the joint Jacobians (the frames' rows)
     pinocchio::forwardKinematics(model, data, q_, v_, zero);
+    pinocchio::computeJointJacobians(model, data);
     if (pass.centroidal) {
       pinocchio::computeCentroidalMomentumTimeVariation(model, data);  // dhg at qdd = 0
-      pinocchio::computeCentroidalMap(model, data, q_);  // A_g, and data.J on the way
-    } else {
-      pinocchio::computeJointJacobians(model, data);
+      if (model.nvExtended == model.nv) {
+        centroidal_map();
+      } else {  // mimic joints: data.J has extra columns; let Pinocchio map them
+        pinocchio::computeCentroidalMap(model, data, q_);
+      }
+    }
+  }
+
+  /// A_g (Eq. 6's momentum rows) from the placements and joint Jacobians already in
+  /// data: each subtree's composite inertia (world frame) acting on its joint's
+  /// columns, then moved to the centre of mass. pinocchio::computeCentroidalMap
+  /// computes the same after a kinematics pass of its own, which this one reuses.
+  void centroidal_map() {
+    data.oYcrb[0].setZero();
+    for (pinocchio::JointIndex i = 1; i < static_cast<pinocchio::JointIndex>(model.njoints); ++i)
+      data.oYcrb[i] = data.oMi[i].act(model.inertias[i]);
+    for (pinocchio::JointIndex i = model.njoints - 1; i > 0; --i) {
+      const Index first = model.idx_vs[i], count = model.nvs[i];
+      data.Ag.middleCols(first, count).noalias() =
+          data.oYcrb[i].matrix() * data.J.middleCols(first, count);
+      data.oYcrb[model.parents[i]] += data.oYcrb[i];
+    }
+    const Eigen::Vector3d com = data.oYcrb[0].lever();
+    for (Index c = 0; c < model.nv; ++c) {
+      const Eigen::Vector3d linear = data.Ag.col(c).head<3>();
+      data.Ag.col(c).tail<3>() += linear.cross(com);
     }
   }
 
