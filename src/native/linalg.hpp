@@ -38,10 +38,11 @@ inline double norm1(const ConstMatrixRef& a) {
   return a.size() ? a.cwiseAbs().colwise().sum().maxCoeff() : 0.0;
 }
 
-/// Largest order whose inverse is formed exactly for its 1-norm; above it, the
-/// Hager-Higham estimate (LAPACK xLACON), a few solves instead of n. Eigen's own
-/// rcond() allocates its vectors at every call, which costs more than a 7 x 7 solve.
-inline constexpr Index kExactInverseMax = 12;
+/// Largest order whose inverse is formed exactly for its 1-norm (an arm block); above
+/// it (the hub system, dense systems) the Hager-Higham estimate (LAPACK xLACON), a
+/// few solves instead of n. Eigen's own rcond() allocates its vectors at every call,
+/// which costs more than a 7 x 7 solve.
+inline constexpr Index kExactInverseMax = 8;
 
 /// Hager's estimate of ``|A^-1|_1`` as refined by Higham (LAPACK xLACON), from
 /// ``solve(x)`` (x <- A^-1 x) and ``solve_t(x)`` (x <- A^-T x); x and y are n-vectors
