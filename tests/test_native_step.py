@@ -200,3 +200,31 @@ def test_structure_errors() -> None:
     for spec, message in cases:
         with pytest.raises(ValueError, match=re.escape(message)):
             ext.Step(dual.model, spec)
+
+
+def test_non_finite_input_gives_nan_condition() -> None:
+    robot = ROBOTS["spacecraft-dual-7dof"]
+    for c in (SimplifiedController(robot, _tasks("spacecraft-dual-7dof", "pose")),
+              FullOrderController(robot, _tasks("spacecraft-dual-7dof", "pose"),
+                                  method="structured")):
+        step = _native.step_for(c)
+        q, v = ffct.ready_configuration(robot), np.zeros(robot.nv)
+        a = np.zeros(c.task_dim)
+        a[0] = np.nan
+        assert np.isnan(step.compute(q, v, a)[2])
+        v[3] = np.inf
+        assert np.isnan(step.compute(q, v, np.zeros(c.task_dim))[2])
+
+
+def test_benchmark_timers() -> None:
+    """The C++-timed step and floors the benchmark uses run and reject unknown floors."""
+    robot = ROBOTS["planar-two-arm"]
+    c = SimplifiedController(robot, _tasks("planar-two-arm", "xy"))
+    raw = _native.step_for(c).model_check
+    q, v, a = ffct.ready_configuration(robot), np.zeros(robot.nv), np.zeros(4)
+    assert raw.time_compute(q, v, a, None, 3) > 0.0
+    for which in ("numba-simplified", "numba-full-order", "step"):
+        assert raw.time_floor(which, q, v, 3) > 0.0
+    with pytest.raises(ValueError, match="unknown floor 'x'; floors are: numba-simplified, "
+                                         "numba-full-order, step"):
+        raw.time_floor("x", q, v, 1)
