@@ -15,7 +15,7 @@ _ := $(shell mkdir -p $(VENV) && find ffct -name '*.py' | LC_ALL=C sort > $(MODU
 
 .PHONY: run test lint bench clean venv wheel-test docs
 
-$(STAMP): pyproject.toml CMakeLists.txt $(wildcard urdf/*.urdf) $(MODULES)
+$(STAMP): pyproject.toml CMakeLists.txt $(wildcard cmake/*) $(wildcard src/native/*) $(wildcard urdf/*.urdf) $(MODULES)
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[$(EXTRAS)]'
