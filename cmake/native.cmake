@@ -59,10 +59,11 @@ print(numpy.get_include())
   set(CMAKE_CXX_STANDARD 17)
   set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
-  # Three translation units: only step.cpp includes Pinocchio (about 50 s to compile);
+  # Five translation units: only step.cpp includes Pinocchio (about 50 s to compile);
   # the solvers need Eigen only and the bindings nanobind and numpy only.
   nanobind_add_module(_native_ext NB_STATIC NOMINSIZE
-    src/native/module.cpp src/native/step.cpp src/native/solve.cpp)
+    src/native/module.cpp src/native/step.cpp src/native/solve.cpp
+    src/native/hub.cpp src/native/wrenches.cpp)
   target_include_directories(_native_ext PRIVATE src/native "${_numpy_include}")
   target_link_libraries(_native_ext PRIVATE pinocchio::pinocchio_default
                         Boost::python)

@@ -79,7 +79,7 @@ def test_compute_is_equation_solve_rnea(robots, cls):
     robot = robots["spacecraft-dual-7dof"]
     rng = np.random.default_rng(2)
     q, v = random_state(robot, rng)
-    ctrl = cls(robot, endpoint_tasks(robot, "pose"))
+    ctrl = cls(robot, endpoint_tasks(robot, "pose"), backend="python")  # the reference's compute
     a = rng.standard_normal(ctrl.task_dim)
     eq = ctrl.equation(q, v, a)
     sol = ctrl.solve(eq)
@@ -320,7 +320,8 @@ def test_cooperative_simplified_keeps_the_body_block(robots):
 def test_a_backend_replaces_the_solver(robots):
     robot = robots["spacecraft-dual-7dof"]
     q, v = random_state(robot, np.random.default_rng(6))
-    ctrl = FullOrderController(robot, endpoint_tasks(robot, "pose"), method="structured")
+    ctrl = FullOrderController(robot, endpoint_tasks(robot, "pose"), method="structured",
+                               backend="python")
     a = np.ones(ctrl.task_dim)
     ref = ctrl.compute(q, v, a)
     calls = []

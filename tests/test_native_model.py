@@ -8,7 +8,8 @@ import pytest
 
 import ffct
 from ffct import _native
-from ffct.tasks import bind_tasks, endpoint_tasks
+from ffct.controllers import SimplifiedController
+from ffct.tasks import endpoint_tasks
 
 pytestmark = pytest.mark.skipif(not _native.available, reason=_native.reason)
 
@@ -25,7 +26,7 @@ VARIANTS = _variants()
 
 
 def _copy(robot: ffct.Robot) -> object:
-    return _native.NativeStep(robot, bind_tasks(robot, endpoint_tasks(robot))).model_check
+    return _native.step_for(SimplifiedController(robot, endpoint_tasks(robot))).model_check
 
 
 def _random_state(robot: ffct.Robot, rng: np.random.Generator) -> tuple[np.ndarray, ...]:

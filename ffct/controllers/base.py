@@ -20,7 +20,12 @@ A controller is only a choice of rows and columns, made in one place,
 
 Cooperative controllers add closure rows to the hard rows (:meth:`_constraint_rows`)
 and distribute the grasp wrenches after RNEA (:meth:`_finish`). The QP path (limits)
-solves the same Equation. Bad input becomes :class:`~ffct.errors.ConfigurationError`
+solves the same Equation.
+
+Two backends compute the same step (``backend=``, :attr:`Controller.backend`): the
+Python reference above, and by default, when it is available and the controller is
+made only of what it knows, the compiled step (:mod:`ffct._native`: the same rows,
+rule and blocks in one C++ call). Bad input becomes :class:`~ffct.errors.ConfigurationError`
 without checks on the happy path: Pinocchio checks sizes, and a non-finite input shows
 up as a NaN condition number, which triggers the diagnosis.
 """
@@ -146,9 +151,12 @@ class Controller:
         cond_limit: Largest accepted condition number of a solved matrix (1-norm;
             the momentum rows are in [kg], the task rows in [m]).
         limits: Joint acceleration and torque limits (solved as a QP).
+        backend: "auto" (the compiled step when available and applicable, else the
+            Python reference), "native" (required) or "python" (:mod:`ffct._native`).
 
     Raises:
-        TaskError: Invalid or over-determined tasks, or bad options.
+        TaskError: Invalid or over-determined tasks, bad options, or a backend that
+            is unknown or not possible.
     """
 
     #: Short name used by the CLI and reports.
@@ -171,7 +179,7 @@ class Controller:
 
     def __init__(self, robot: Robot, tasks: Sequence[Task] | Task, *, damping: float = 0.0,
                  posture: Posture | None = None, cond_limit: float = COND_LIMIT,
-                 limits: Limits | None = None) -> None:
+                 limits: Limits | None = None, backend: str = "auto") -> None:
         if not isinstance(robot, Robot):
             raise TaskError(f"expected an ffct.Robot, got {type(robot).__name__}")
         if not (math.isfinite(damping) and damping >= 0.0):
@@ -205,6 +213,12 @@ class Controller:
             self._qp_bounds = limit_bounds(robot, limits)
         self._check_tasks()
         self._setup()
+        #: The backend that runs :meth:`compute`: "native" or "python".
+        self.backend, self._step = "python", None
+        if backend != "python":
+            from ffct import _native  # the first controller loads the extension (or warns)
+
+            self.backend, self._step = _native.attach(self, backend)
 
     def _check_tasks(self) -> None:
         """Raise :class:`~ffct.errors.TaskError` for a task set this controller cannot solve."""
@@ -268,6 +282,8 @@ class Controller:
             a = self._desired_array(a)
         if inputs:
             self._check_inputs(inputs)
+        if self._step is not None:
+            return self._compute_native(q, v, a, inputs)
         try:
             if type(q) is not np.ndarray or q.dtype is not _F64:
                 q = np.asarray(q, dtype=float)
@@ -289,6 +305,32 @@ class Controller:
             lines = str(exc).strip().splitlines() or [type(exc).__name__]
             raise ConfigurationError("inputs", lines[0]) from None
         return self._finish(force, qdd, eq)
+
+    def _compute_native(self, q: object, v: object, a: np.ndarray, inputs: dict) -> ControlResult:
+        """:meth:`compute` on the compiled step: the same numbers in one C++ call."""
+        extra = self._native_extra(inputs)
+        try:
+            out = self._step(q, v, a, extra)  # type: ignore[misc]
+        except (ValueError, TypeError) as exc:
+            self._diagnose(q, v, a, inputs)
+            raise ConfigurationError("inputs", str(exc).splitlines()[0]) from None
+        if not out[2] <= self.cond_limit:
+            self._condition_failed(out[2], q, v, a, inputs)
+        return self._finish_native(out)
+
+    def _native_extra(self, inputs: dict) -> np.ndarray | None:
+        """The compiled step's extra input: the momentum rate, or the body acceleration."""
+        if not inputs:
+            return None
+        if self.momentum_rows:
+            rate = inputs.get("momentum_rate")
+            return None if rate is None else self._momentum_rate(rate)
+        accel = inputs.get("body_accel")
+        return None if accel is None else self._checked_body_accel(accel)
+
+    def _finish_native(self, out: tuple) -> ControlResult:
+        """The result from the compiled step's ``(force, qdd, cond, ...)``."""
+        return ControlResult(out[0], out[1], self.nb)
 
     def equation(self, q: np.ndarray, v: np.ndarray, desired: np.ndarray,
                  momentum_rate: np.ndarray | None = None,

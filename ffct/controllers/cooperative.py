@@ -40,7 +40,7 @@ from ffct.controllers.simplified import SimplifiedController
 from ffct.controllers.wrenches import LOAD_SHARING, CooperativeResult, WrenchDistribution
 from ffct.errors import TaskError
 from ffct.objects import CooperativeSystem
-from ffct.solve import COND_LIMIT, Equation
+from ffct.solve import COND_LIMIT, Equation, check_condition
 from ffct.tasks import LWA, TASK_ROWS, EndpointTask, Rows, row_index
 
 __all__ = [
@@ -119,6 +119,13 @@ class ClosedChain:
         grasp, squeeze = self.wrenches(self.data, force, closure)  # type: ignore[attr-defined]
         return CooperativeResult(force, qdd, self.nb, grasp, squeeze, self.system.actuated_v)
 
+    def _finish_native(self, out: tuple) -> CooperativeResult:
+        force, qdd, _, grasp, squeeze, cond = out  # the compiled step distributed the wrenches
+        w = self.wrenches
+        if not cond <= w.cond_limit:
+            check_condition(cond, w.cond_limit, w.what)
+        return CooperativeResult(force, qdd, self.nb, grasp, squeeze, self.system.actuated_v)
+
 
 class CooperativeFullOrderController(ClosedChain, FullOrderController):
     """Full-order cooperative CT controller: momentum, closure and object rows.
@@ -141,6 +148,7 @@ class CooperativeFullOrderController(ClosedChain, FullOrderController):
         damping: Damped least squares on the object rows (the closure stays exact).
         posture: Secondary objective for redundant systems (joint and pin columns).
         cond_limit: Largest accepted condition number.
+        backend: See :class:`~ffct.controllers.base.Controller`.
 
     Raises:
         TaskError: Not a cooperative system, an over-determined equation, or bad
@@ -152,12 +160,13 @@ class CooperativeFullOrderController(ClosedChain, FullOrderController):
     def __init__(self, system: CooperativeSystem, kind: str | None = None, *,
                  load_sharing: str = "min-torque", squeeze: float = 0.0,
                  method: str = "augmented", damping: float = 0.0,
-                 posture: Posture | None = None, cond_limit: float = COND_LIMIT) -> None:
+                 posture: Posture | None = None, cond_limit: float = COND_LIMIT,
+                 backend: str = "auto") -> None:
         kind = _check_system(system, kind, True, "cooperative full-order")
         self._closed_chain(system, load_sharing, squeeze, cond_limit, self.name)
         super().__init__(system.assembly, [EndpointTask(system.object_frame, kind)],
                          method=method, damping=damping, posture=posture,
-                         cond_limit=cond_limit)
+                         cond_limit=cond_limit, backend=backend)
 
 
 class CooperativeSimplifiedController(ClosedChain, SimplifiedController):
@@ -178,6 +187,7 @@ class CooperativeSimplifiedController(ClosedChain, SimplifiedController):
         damping: Damped least squares on the object rows (the closure stays exact).
         posture: Secondary objective for redundant systems.
         cond_limit: Largest accepted condition number.
+        backend: See :class:`~ffct.controllers.base.Controller`.
 
     Raises:
         TaskError: Not a cooperative system, an over-determined equation, or bad
@@ -190,12 +200,12 @@ class CooperativeSimplifiedController(ClosedChain, SimplifiedController):
     def __init__(self, system: CooperativeSystem, kind: str | None = None, *,
                  load_sharing: str = "min-torque", squeeze: float = 0.0,
                  damping: float = 0.0, posture: Posture | None = None,
-                 cond_limit: float = COND_LIMIT) -> None:
+                 cond_limit: float = COND_LIMIT, backend: str = "auto") -> None:
         kind = _check_system(system, kind, False, "cooperative simplified")
         self._closed_chain(system, load_sharing, squeeze, cond_limit, self.name)
         super().__init__(system.assembly, [EndpointTask(system.object_frame, kind)],
                          split_arms=False, damping=damping, posture=posture,
-                         cond_limit=cond_limit)
+                         cond_limit=cond_limit, backend=backend)
 
 
 #: The cooperative controllers by the names reports use.

@@ -19,6 +19,9 @@ from ffct.tasks import Task
 class FixedBaseController(Controller):
     """CT controller for a fixed-base robot: ``qdd = J^-1 (a_des - J-dot v)`` (Eq. 5).
 
+    Options as :class:`~ffct.controllers.base.Controller` (damping, posture, cond_limit,
+    limits, backend).
+
     Raises:
         BaseKindError: The robot is not fixed-base.
         TaskError: More task rows than joints.
@@ -28,14 +31,15 @@ class FixedBaseController(Controller):
 
     def __init__(self, robot: Robot, tasks: Sequence[Task] | Task, *,
                  damping: float = 0.0, posture: Posture | None = None,
-                 cond_limit: float = COND_LIMIT, limits: Limits | None = None) -> None:
+                 cond_limit: float = COND_LIMIT, limits: Limits | None = None,
+                 backend: str = "auto") -> None:
         if isinstance(robot, Robot) and robot.base != "fixed":
             raise BaseKindError(robot.base, ("fixed",),
                                 f"the fixed-base controller needs base='fixed', got "
                                 f"{robot.base!r}; use FullOrderController or "
                                 "SimplifiedController")
         super().__init__(robot, tasks, damping=damping, posture=posture, cond_limit=cond_limit,
-                         limits=limits)
+                         limits=limits, backend=backend)
 
     def _check_tasks(self) -> None:
         if self.task_dim > self.nv:

@@ -72,7 +72,7 @@ class SimplifiedController(Controller):
         robot: The controller's robot model.
         tasks: Tasks (:mod:`ffct.tasks`).
         split_arms: Solve independent arms separately (default True, as the paper).
-        damping, posture, cond_limit, limits: See
+        damping, posture, cond_limit, limits, backend: See
             :class:`~ffct.controllers.base.Controller`.
 
     ``compute(..., body_accel=...)`` takes a known body acceleration for one step
@@ -86,10 +86,11 @@ class SimplifiedController(Controller):
 
     def __init__(self, robot: Robot, tasks: Sequence[Task] | Task, *,
                  split_arms: bool = True, damping: float = 0.0, posture: Posture | None = None,
-                 cond_limit: float = COND_LIMIT, limits: Limits | None = None) -> None:
+                 cond_limit: float = COND_LIMIT, limits: Limits | None = None,
+                 backend: str = "auto") -> None:
         self.split_arms = bool(split_arms)
         super().__init__(robot, tasks, damping=damping, posture=posture, cond_limit=cond_limit,
-                         limits=limits)
+                         limits=limits, backend=backend)
         self.blocks = self.structure.blocks
 
     def _check_tasks(self) -> None:
@@ -135,6 +136,10 @@ class KnownBodyAccelerationController(SimplifiedController):
     def _body_acceleration(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """The known body acceleration (Eq. 13)."""
         return self.body_accel
+
+    def _native_extra(self, inputs: dict) -> np.ndarray:
+        accel = inputs.get("body_accel")
+        return self.body_accel if accel is None else self._checked_body_accel(accel)
 
 
 class VelocityNeglectingController(SimplifiedController):

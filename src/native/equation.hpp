@@ -1,11 +1,13 @@
-// The Equation one control step solves (CORE_SPEC.md, "Equation"):
+// The Equation one control step solves (CORE_SPEC.md, "Equation"; ffct/solve/equation.py):
 //
-//     hard rows:  H qdd = h        (exact: momentum rows, later closure rows)
+//     hard rows:  H qdd = h        (exact: momentum rows, closure rows)
 //     task rows:  J qdd = t        (t = a_des - drift)
-//     columns:    qdd[free] solved; qdd[fixed] = given values
+//     columns:    qdd[free] solved; qdd[fixed] = given values (the assumed body acceleration)
 //
-// Which rows and which columns is all a controller decides; the row sources fill H,
-// h, J, t each step and a solver (solve.hpp) turns the Equation into qdd.
+// Which rows and which columns is all a controller decides: the row sources fill H, h,
+// J, t each step; the free columns split into the controller's blocks (BlockLayout,
+// taken from the Python side's Structure), and a solver (solve.hpp) turns the
+// Equation into qdd.
 #pragma once
 
 #include <vector>
@@ -21,9 +23,22 @@ struct RowGroup {
   std::vector<Index> support;  ///< sorted v columns the rows may be nonzero in
 };
 
+/// Rows and free columns solved together, apart from the other blocks (the Python
+/// side's ``ffct.solve.equation.Block``).
+struct BlockLayout {
+  std::vector<Index> hard;     ///< rows of H
+  std::vector<Index> task;     ///< rows of J
+  std::vector<Index> columns;  ///< v columns
+  /// Leading columns (zero weight) that as many leading hard rows (momentum rows)
+  /// determine: the structured algorithm eliminates them.
+  Index eliminate = 0;
+  bool unit_weights = true;          ///< every column has weight 1
+  bool reduced_unit_weights = true;  ///< every column after the eliminated ones has weight 1
+};
+
 struct Equation {
   Equation(Index nv, std::vector<RowGroup> hard, std::vector<RowGroup> task,
-           std::vector<Index> free_columns, Vector weight);
+           std::vector<Index> fixed_columns, Vector weight);
 
   Index nv;
   Matrix H;  ///< hard rows (n_hard x nv), zero outside their groups' supports
@@ -31,11 +46,10 @@ struct Equation {
   Matrix J;  ///< task rows (n_task x nv), zero outside their groups' supports
   Vector t;
   std::vector<RowGroup> hard_groups, task_groups;
-  std::vector<Index> free_columns;   ///< solved for, sorted
-  std::vector<Index> fixed_columns;  ///< the others, sorted
-  Vector fixed;                      ///< qdd of the fixed columns (nv; entries of free ones unused)
+  std::vector<Index> fixed_columns;  ///< given, sorted (the free ones are all others)
+  Vector fixed;                      ///< qdd of the fixed columns (nv; free entries unused)
   bool fixed_is_zero = true;         ///< lets solvers skip the fixed columns' contribution
-  Vector x0;                         ///< preferred qdd of the free columns (posture), nv
+  Vector x0;                         ///< posture target (nv; 0 on body columns)
   Vector weight;                     ///< objective weight of each column, nv
   double damping2 = 0.0;             ///< task rows soft with weight 1/damping2 when > 0
 
@@ -46,16 +60,15 @@ struct Equation {
 /// Task groups solved together over their columns (a connected component).
 struct Block {
   std::vector<Index> rows;     ///< rows of J
-  std::vector<Index> columns;  ///< free columns this block solves, sorted
+  std::vector<Index> columns;  ///< columns of ``split`` this block solves, sorted
 };
 
-/// Split the task groups into blocks: two groups belong to one block when their
-/// supports share a column of ``split`` (e.g. the joints of one arm). Columns of
-/// ``split`` that no group touches are returned in ``unused``. Blocks come in the
-/// order of their first group.
+/// Split task groups into blocks: two groups belong to one block when their supports
+/// share a column of ``split`` (e.g. the joints of one arm). Columns of ``split`` that
+/// no group touches are returned in ``unused``. Blocks come in the order of their first
+/// group.
 std::vector<Block> decompose(const std::vector<RowGroup>& groups,
-                             const std::vector<Index>& split, bool merge_all,
-                             std::vector<Index>* unused);
+                             const std::vector<Index>& split, std::vector<Index>* unused);
 
 /// ``out = src[rows, cols]``.
 void gather(const Matrix& src, const std::vector<Index>& rows, const std::vector<Index>& cols,

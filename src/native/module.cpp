@@ -14,30 +14,40 @@
 #include <string>
 
 namespace nb = nanobind;
+using ffct::native::BlockSpec;
+using ffct::native::RowSpec;
 using ffct::native::Step;
 using ffct::native::StepSpec;
-using ffct::native::TaskSpec;
+using ffct::native::WrenchSpec;
 
 namespace {
 
-/// Data of a float64, 1-D, C-contiguous numpy array of n entries, or throw.
-const double* input(nb::handle h, npy_intp n, const char* what) {
+/// A 1-D float64 input of n entries: a contiguous float64 array is read in place, any
+/// other array-like converted (``keep`` holds the copy).
+const double* input(nb::handle h, npy_intp n, const char* what, nb::object& keep) {
   PyObject* o = h.ptr();
-  if (PyArray_Check(o)) {
-    auto* a = reinterpret_cast<PyArrayObject*>(o);
-    if (PyArray_TYPE(a) == NPY_DOUBLE && PyArray_NDIM(a) == 1 && PyArray_IS_C_CONTIGUOUS(a)) {
-      if (PyArray_DIM(a, 0) == n) return static_cast<const double*>(PyArray_DATA(a));
-      throw nb::value_error((std::string(what) + ": expected " + std::to_string(n) +
-                             " entries, got " + std::to_string(PyArray_DIM(a, 0)))
-                                .c_str());
+  auto* a = reinterpret_cast<PyArrayObject*>(o);
+  if (!(PyArray_Check(o) && PyArray_TYPE(a) == NPY_DOUBLE && PyArray_IS_C_CONTIGUOUS(a))) {
+    PyObject* c = PyArray_FROMANY(o, NPY_DOUBLE, 0, 0, NPY_ARRAY_IN_ARRAY);
+    if (!c) {
+      PyErr_Clear();
+      throw nb::type_error((std::string(what) + ": expected numbers").c_str());
     }
+    keep = nb::steal(c);
+    a = reinterpret_cast<PyArrayObject*>(c);
   }
-  throw nb::type_error((std::string(what) + ": expected a contiguous 1-D float64 array").c_str());
+  if (PyArray_NDIM(a) != 1 || PyArray_DIM(a, 0) != n)
+    throw nb::value_error((std::string(what) + ": expected " + std::to_string(n) +
+                           " entries, got shape (" +
+                           (PyArray_NDIM(a) == 1 ? std::to_string(PyArray_DIM(a, 0)) + ",)"
+                                                 : std::to_string(PyArray_NDIM(a)) + "-D)"))
+                              .c_str());
+  return static_cast<const double*>(PyArray_DATA(a));
 }
 
-/// A new float64 array of n entries and its data.
-nb::object output(npy_intp n, double** data) {
-  PyObject* o = PyArray_SimpleNew(1, &n, NPY_DOUBLE);
+/// A new float64 array of the given shape and its data.
+nb::object output(int ndim, npy_intp* dims, double** data) {
+  PyObject* o = PyArray_SimpleNew(ndim, dims, NPY_DOUBLE);
   if (!o) throw nb::python_error();
   *data = static_cast<double*>(PyArray_DATA(reinterpret_cast<PyArrayObject*>(o)));
   return nb::steal(o);
@@ -48,43 +58,61 @@ struct PyStep {
   npy_intp nq, nv, m, nextra;
   PyStep(nb::handle model, const StepSpec& spec)
       : step(model.ptr(), spec), nq(step.nq()), nv(step.nv()), m(step.task_dim()),
-        nextra(spec.controller == "full-order" ? spec.momentum_rows.size() : spec.body_nv) {}
+        nextra(step.extra_dim()) {}
 
-  /// (force, qdd, cond): one control step.
+  const double* extra_input(nb::handle extra, nb::object& keep) const {
+    if (extra.is_none()) return nullptr;
+    if (!nextra) {  // e.g. the body acceleration of a fixed base: no entries
+      input(extra, 0, "extra", keep);
+      return nullptr;
+    }
+    return input(extra, nextra, "extra", keep);
+  }
+
+  /// (force, qdd, cond), and for a closed chain (..., grasp wrenches, squeeze, cond).
   nb::tuple compute(nb::handle q, nb::handle v, nb::handle desired, nb::handle extra) {
-    const double* pq = input(q, nq, "q");
-    const double* pv = input(v, nv, "v");
-    const double* pa = input(desired, m, "desired_accel");
-    const double* pe = extra.is_none() ? nullptr : input(extra, nextra, "extra");
+    nb::object kq, kv, ka, ke;
+    const double* pq = input(q, nq, "q", kq);
+    const double* pv = input(v, nv, "v", kv);
+    const double* pa = input(desired, m, "desired_accel", ka);
+    const double* pe = extra_input(extra, ke);
     double *force, *qdd;
-    nb::object f = output(nv, &force), a = output(nv, &qdd);
-    const double cond = step.compute(pq, pv, pa, pe, force, qdd);
-    return nb::make_tuple(f, a, cond);
+    nb::object f = output(1, &nv, &force), a = output(1, &nv, &qdd);
+    if (!step.cooperative()) return nb::make_tuple(f, a, step.compute(pq, pv, pa, pe, force, qdd));
+    npy_intp dims[2] = {2, 6};
+    double *wrenches, squeeze, wcond;
+    nb::object w = output(2, dims, &wrenches);
+    const double cond = step.compute(pq, pv, pa, pe, force, qdd, wrenches, &squeeze, &wcond);
+    return nb::make_tuple(f, a, cond, w, squeeze, wcond);
   }
 
   double time_compute(nb::handle q, nb::handle v, nb::handle desired, nb::handle extra, long n) {
-    const double* pe = extra.is_none() ? nullptr : input(extra, nextra, "extra");
-    return step.time_compute(input(q, nq, "q"), input(v, nv, "v"),
-                             input(desired, m, "desired_accel"), pe, n);
+    nb::object kq, kv, ka, ke;
+    const double* pe = extra_input(extra, ke);
+    return step.time_compute(input(q, nq, "q", kq), input(v, nv, "v", kv),
+                             input(desired, m, "desired_accel", ka), pe, n);
   }
 
-  double time_floor(const std::string& which, nb::handle q, nb::handle v, long n) {
-    return step.time_floor(which, input(q, nq, "q"), input(v, nv, "v"), n);
+  double time_floor(nb::handle q, nb::handle v, long n) {
+    nb::object kq, kv;
+    return step.time_floor(input(q, nq, "q", kq), input(v, nv, "v", kv), n);
   }
 
   nb::object rnea(nb::handle q, nb::handle v, nb::handle a) {
+    nb::object kq, kv, ka;
     double* tau;
-    nb::object out = output(nv, &tau);
-    step.rnea(input(q, nq, "q"), input(v, nv, "v"), input(a, nv, "a"), tau);
+    nb::object out = output(1, &nv, &tau);
+    step.rnea(input(q, nq, "q", kq), input(v, nv, "v", kv), input(a, nv, "a", ka), tau);
     return out;
   }
 
   nb::object crba(nb::handle q) {
+    nb::object kq;
     npy_intp dims[2] = {nv, nv};
     PyObject* o = PyArray_New(&PyArray_Type, 2, dims, NPY_DOUBLE, nullptr, nullptr, 0,
                               NPY_ARRAY_F_CONTIGUOUS, nullptr);
     if (!o) throw nb::python_error();
-    step.crba(input(q, nq, "q"),
+    step.crba(input(q, nq, "q", kq),
               static_cast<double*>(PyArray_DATA(reinterpret_cast<PyArrayObject*>(o))));
     return nb::steal(o);
   }
@@ -102,24 +130,59 @@ NB_MODULE(_native_ext, m) {
   m.doc() = "ffct's compiled control step (kinematics, rows, solve, RNEA in one call)";
   m.attr("PINOCCHIO_VERSION") = FFCT_PINOCCHIO_VERSION;
 
-  nb::class_<TaskSpec>(m, "TaskSpec")
+  nb::class_<RowSpec>(m, "RowSpec")
       .def(nb::init<>())
-      .def_rw("frame_id", &TaskSpec::frame_id)
-      .def_rw("rows", &TaskSpec::rows);
+      .def_rw("kind", &RowSpec::kind)
+      .def_rw("frame", &RowSpec::frame)
+      .def_rw("reference", &RowSpec::reference)
+      .def_rw("rows", &RowSpec::rows);
+
+  nb::class_<BlockSpec>(m, "BlockSpec")
+      .def(nb::init<>())
+      .def_rw("hard", &BlockSpec::hard)
+      .def_rw("task", &BlockSpec::task)
+      .def_rw("columns", &BlockSpec::columns)
+      .def_rw("eliminate", &BlockSpec::eliminate)
+      .def_rw("unit_weights", &BlockSpec::unit_weights)
+      .def_rw("reduced_unit_weights", &BlockSpec::reduced_unit_weights);
+
+  nb::class_<WrenchSpec>(m, "WrenchSpec")
+      .def(nb::init<>())
+      .def_rw("enabled", &WrenchSpec::enabled)
+      .def_rw("rows", &WrenchSpec::rows)
+      .def_rw("actuated", &WrenchSpec::actuated)
+      .def_rw("passive", &WrenchSpec::passive)
+      .def_rw("carrier", &WrenchSpec::carrier)
+      .def_rw("planar", &WrenchSpec::planar)
+      .def_rw("object_joint", &WrenchSpec::object_joint)
+      .def_rw("inertia", &WrenchSpec::inertia)
+      .def_rw("origin", &WrenchSpec::origin)
+      .def_rw("hand_joints", &WrenchSpec::hand_joints)
+      .def_rw("hand_points", &WrenchSpec::hand_points)
+      .def_rw("equal_sharing", &WrenchSpec::equal_sharing)
+      .def_rw("squeeze", &WrenchSpec::squeeze);
 
   nb::class_<StepSpec>(m, "StepSpec")
       .def(nb::init<>())
-      .def_rw("controller", &StepSpec::controller)
-      .def_rw("method", &StepSpec::method)
       .def_rw("body_nv", &StepSpec::body_nv)
+      .def_rw("body_joint", &StepSpec::body_joint)
+      .def_rw("hard", &StepSpec::hard)
       .def_rw("tasks", &StepSpec::tasks)
-      .def_rw("momentum_rows", &StepSpec::momentum_rows)
+      .def_rw("fixed", &StepSpec::fixed)
+      .def_rw("unused", &StepSpec::unused)
+      .def_rw("weights", &StepSpec::weights)
+      .def_rw("blocks", &StepSpec::blocks)
+      .def_rw("structured", &StepSpec::structured)
+      .def_rw("method", &StepSpec::method)
       .def_rw("damping", &StepSpec::damping)
       .def_rw("kp", &StepSpec::kp)
       .def_rw("kv", &StepSpec::kv)
       .def_rw("q_ref", &StepSpec::q_ref)
-      .def_rw("split_arms", &StepSpec::split_arms)
-      .def_rw("neglect_body_velocity", &StepSpec::neglect_body_velocity);
+      .def_rw("neglect_body_velocity", &StepSpec::neglect_body_velocity)
+      .def_rw("body_motion", &StepSpec::body_motion)
+      .def_rw("extra", &StepSpec::extra)
+      .def_rw("cond_limit", &StepSpec::cond_limit)
+      .def_rw("wrench", &StepSpec::wrench);
 
   nb::class_<PyStep>(m, "Step")
       .def(nb::init<nb::handle, const StepSpec&>(), nb::arg("model"), nb::arg("spec"))
@@ -127,14 +190,16 @@ NB_MODULE(_native_ext, m) {
            nb::arg("extra").none() = nb::none())
       .def("time_compute", &PyStep::time_compute, nb::arg("q"), nb::arg("v"),
            nb::arg("desired"), nb::arg("extra").none(), nb::arg("n"))
-      .def("time_floor", &PyStep::time_floor, nb::arg("which"), nb::arg("q"), nb::arg("v"),
-           nb::arg("n"))
+      .def("time_floor", &PyStep::time_floor, nb::arg("q"), nb::arg("v"), nb::arg("n"))
       .def("rnea", &PyStep::rnea)
       .def("crba", &PyStep::crba)
       .def("inertias_and_placements",
            [](const PyStep& s) { return s.step.inertias_and_placements(); })
       .def_prop_ro("solver", [](const PyStep& s) { return s.step.solver(); })
+      .def_prop_ro("fallbacks", [](const PyStep& s) { return s.step.fallbacks(); })
+      .def_prop_ro("cooperative", [](const PyStep& s) { return s.step.cooperative(); })
       .def_prop_ro("nq", [](const PyStep& s) { return s.nq; })
       .def_prop_ro("nv", [](const PyStep& s) { return s.nv; })
-      .def_prop_ro("task_dim", [](const PyStep& s) { return s.m; });
+      .def_prop_ro("task_dim", [](const PyStep& s) { return s.m; })
+      .def_prop_ro("extra_dim", [](const PyStep& s) { return s.nextra; });
 }

@@ -5,14 +5,16 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "blocks.hpp"
+
 namespace ffct::native {
 
 // ---------------------------------------------------------------- Equation helpers
 
 Equation::Equation(Index nv_, std::vector<RowGroup> hard, std::vector<RowGroup> task,
-                   std::vector<Index> free_cols, Vector weight_)
+                   std::vector<Index> fixed_cols, Vector weight_)
     : nv(nv_), hard_groups(std::move(hard)), task_groups(std::move(task)),
-      free_columns(std::move(free_cols)), weight(std::move(weight_)) {
+      fixed_columns(std::move(fixed_cols)), weight(std::move(weight_)) {
   auto rows = [](const std::vector<RowGroup>& g) {
     Index n = 0;
     for (const auto& r : g) n = std::max(n, r.first + r.count);
@@ -22,17 +24,13 @@ Equation::Equation(Index nv_, std::vector<RowGroup> hard, std::vector<RowGroup> 
   h = Vector::Zero(H.rows());
   J = Matrix::Zero(rows(task_groups), nv);
   t = Vector::Zero(J.rows());
-  std::sort(free_columns.begin(), free_columns.end());
-  for (Index c = 0; c < nv; ++c)
-    if (!std::binary_search(free_columns.begin(), free_columns.end(), c))
-      fixed_columns.push_back(c);
+  std::sort(fixed_columns.begin(), fixed_columns.end());
   fixed = Vector::Zero(nv);
   x0 = Vector::Zero(nv);
 }
 
 std::vector<Block> decompose(const std::vector<RowGroup>& groups,
-                             const std::vector<Index>& split, bool merge_all,
-                             std::vector<Index>* unused) {
+                             const std::vector<Index>& split, std::vector<Index>* unused) {
   auto split_columns = [&](const RowGroup& g) {
     std::vector<Index> out;
     std::set_intersection(g.support.begin(), g.support.end(), split.begin(), split.end(),
@@ -53,7 +51,7 @@ std::vector<Block> decompose(const std::vector<RowGroup>& groups,
       std::vector<Index> common;
       std::set_intersection(cols[i].begin(), cols[i].end(), cols[j].begin(), cols[j].end(),
                             std::back_inserter(common));
-      if (merge_all || !common.empty()) parent[root(i)] = root(j);
+      if (!common.empty()) parent[root(i)] = root(j);
     }
   std::vector<Block> blocks;
   std::vector<Index> block_of(groups.size(), -1);
@@ -88,413 +86,219 @@ void gather(const Matrix& src, const std::vector<Index>& rows, const std::vector
     for (size_t i = 0; i < rows.size(); ++i) out(i, j) = src(rows[i], cols[j]);
 }
 
-namespace {
+// ---------------------------------------------------------------- the rule on gathered rows
 
-/// ``b[i] -= sum over fixed columns c of A[rows[i], c] fixed[c]`` (Eq. 13's constant).
-void subtract_fixed(const Equation& eq, const Matrix& a, const std::vector<Index>& rows,
-                    VectorRef b) {
-  if (eq.fixed_is_zero) return;
-  for (size_t i = 0; i < rows.size(); ++i)
-    for (Index c : eq.fixed_columns) b[i] -= a(rows[i], c) * eq.fixed[c];
-}
-
-void copy_fixed(const Equation& eq, VectorRef qdd) {
-  for (Index c : eq.fixed_columns) qdd[c] = eq.fixed[c];
-}
-
-std::vector<Index> range(Index n) {
-  std::vector<Index> r(n);
-  std::iota(r.begin(), r.end(), 0);
-  return r;
-}
-
-/// Solve one block ``A x = b`` over ``cols``: LU if square and undamped, else the
-/// least-norm (damped) solution closest to x0 (Eq. 12, or its redundant form).
-class BlockSolve {
- public:
-  BlockSolve(Index m, Index n, bool square)
-      : square_(square), a_(m, n), b_(m), x_(n), x0_(n), lu_(square ? n : 0),
-        ln_(square ? 0 : m) {}
-
-  bool square() const { return square_; }
-  Matrix& a() { return a_; }
-  Vector& b() { return b_; }
-
-  /// Factor and solve; writes x into qdd[cols].
-  double solve(const Equation& eq, const std::vector<Index>& cols, VectorRef qdd) {
-    double cond;
-    if (square_) {
-      cond = lu_.factor(a_);
-      lu_.solve_in_place(b_);
-      for (size_t k = 0; k < cols.size(); ++k) qdd[cols[k]] = b_[k];
-    } else {
-      for (size_t k = 0; k < cols.size(); ++k) x0_[k] = eq.x0[cols[k]];
-      b_.noalias() -= a_ * x0_;
-      cond = ln_.factor(a_, eq.damping2);
-      ln_.solve(a_, b_, x_);
-      for (size_t k = 0; k < cols.size(); ++k) qdd[cols[k]] = x_[k] + x0_[k];
-    }
-    return cond;
-  }
-
- private:
-  bool square_;
-  Matrix a_;
-  Vector b_, x_, x0_;
-  SquareSolver lu_;
-  LeastNormSolver ln_;
-};
-
-// ---------------------------------------------------------------- blocks (simplified)
-
-class BlockSolver final : public Solver {
- public:
-  BlockSolver(const Equation& eq, bool split) {
-    if (eq.n_hard() != 0) throw std::invalid_argument("block solver: the equation has hard rows");
-    blocks_ = decompose(eq.task_groups, eq.free_columns, !split, &unused_);
-    for (const Block& b : blocks_) {
-      const Index m = b.rows.size(), n = b.columns.size();
-      if (m > n)
-        throw std::invalid_argument("block solver: over-determined block (" + std::to_string(m) +
-                                    " rows, " + std::to_string(n) + " columns)");
-      solves_.emplace_back(m, n, m == n && eq.damping2 == 0.0);
-    }
-  }
-
-  double solve(const Equation& eq, VectorRef qdd) override {
-    copy_fixed(eq, qdd);
-    for (Index c : unused_) qdd[c] = eq.x0[c];  // joints no task moves follow the posture
-    double cond = 0.0;
-    for (size_t k = 0; k < blocks_.size(); ++k) {
-      const Block& blk = blocks_[k];
-      BlockSolve& s = solves_[k];
-      gather(eq.J, blk.rows, blk.columns, s.a());
-      for (size_t i = 0; i < blk.rows.size(); ++i) s.b()[i] = eq.t[blk.rows[i]];
-      subtract_fixed(eq, eq.J, blk.rows, s.b());  // Eq. (13): a known body acceleration
-      cond = worse(cond, s.solve(eq, blk.columns, qdd));
-    }
-    return cond;
-  }
-
-  std::string name() const override { return "blocks"; }
-
- private:
-  std::vector<Block> blocks_;
-  std::vector<Index> unused_;
-  std::vector<BlockSolve> solves_;
-};
-
-// ---------------------------------------------------------------- dense (augmented)
-
-class DenseSolver final : public Solver {
- public:
-  explicit DenseSolver(const Equation& eq)
-      : n_(eq.free_columns.size()), mh_(eq.n_hard()), mt_(eq.n_task()) {
-    const Index m = mh_ + mt_;
-    if (m > n_) throw std::invalid_argument("dense solver: more rows than free columns");
-    square_ = m == n_ && eq.damping2 == 0.0;
-    const Index size = square_ ? n_ : n_ + m;
-    k_ = Matrix::Zero(size, size);
-    rhs_ = Vector::Zero(size);
-    lu_ = SquareSolver(size);
-    hard_rows_ = range(mh_);
-    task_rows_ = range(mt_);
-  }
-
-  double solve(const Equation& eq, VectorRef qdd) override {
-    const auto& free = eq.free_columns;
-    // rows [H; J] over the free columns: the whole matrix when square, else the
-    // constraint block of the KKT matrix [[W, A^T], [A, -damping2 P_task]]
-    const Index off = square_ ? 0 : n_;
-    gather(eq.H, hard_rows_, free, k_.block(off, 0, mh_, n_));
-    gather(eq.J, task_rows_, free, k_.block(off + mh_, 0, mt_, n_));
-    rhs_.segment(off, mh_) = eq.h;
-    rhs_.segment(off + mh_, mt_) = eq.t;
-    subtract_fixed(eq, eq.H, hard_rows_, rhs_.segment(off, mh_));
-    subtract_fixed(eq, eq.J, task_rows_, rhs_.segment(off + mh_, mt_));
-    if (!square_) {
-      k_.topRightCorner(n_, mh_ + mt_) = k_.bottomLeftCorner(mh_ + mt_, n_).transpose();
-      for (Index j = 0; j < n_; ++j) {
-        k_(j, j) = eq.weight[free[j]];
-        rhs_[j] = eq.weight[free[j]] * eq.x0[free[j]];
-      }
-      for (Index i = 0; i < mt_; ++i) k_(n_ + mh_ + i, n_ + mh_ + i) = -eq.damping2;
-    }
-    const double cond = lu_.factor(k_);
-    lu_.solve_in_place(rhs_);
-    copy_fixed(eq, qdd);
-    for (Index j = 0; j < n_; ++j) qdd[free[j]] = rhs_[j];
-    return cond;
-  }
-
-  std::string name() const override { return square_ ? "dense-lu" : "dense-kkt"; }
-
- private:
-  Index n_, mh_, mt_;
-  bool square_;
-  Matrix k_;
-  Vector rhs_;
-  SquareSolver lu_;
-  std::vector<Index> hard_rows_, task_rows_;
-};
-
-// ---------------------------------------------------------------- body elimination
-
-/// The free columns with zero weight (the body, determined by the hard rows) and the others.
-void split_hub(const Equation& eq, std::vector<Index>* hub, std::vector<Index>* rest) {
-  for (Index c : eq.free_columns) (eq.weight[c] == 0.0 ? hub : rest)->push_back(c);
-  if (static_cast<Index>(hub->size()) != eq.n_hard())
-    throw std::invalid_argument("eliminating solver: needs as many hard rows as zero-weight "
-                                "(body) columns");
-}
-
-class EliminatingSolver final : public Solver {
- public:
-  explicit EliminatingSolver(const Equation& eq) {
-    split_hub(eq, &hub_, &rest_);
-    const Index nb = hub_.size(), nm = rest_.size(), mt = eq.n_task();
-    if (mt > nm) throw std::invalid_argument("eliminating solver: more task rows than joints");
-    hard_rows_ = range(eq.n_hard());
-    task_rows_ = range(mt);
-    hb_ = Matrix(nb, nb);
-    x_ = Matrix(nb, nm + 1);
-    jb_ = Matrix(mt, nb);
-    xm_ = Vector(nm);
-    xb_ = Vector(nb);
-    hub_lu_ = SquareSolver(nb);
-    block_ = std::make_unique<BlockSolve>(mt, nm, mt == nm && eq.damping2 == 0.0);
-  }
-
-  double solve(const Equation& eq, VectorRef qdd) override {
-    const Index nb = hub_.size(), nm = rest_.size();
-    copy_fixed(eq, qdd);
-    // X = H_b^-1 [H_m | h]: body accelerations per joint acceleration, and at rest
-    gather(eq.H, hard_rows_, hub_, hb_);
-    gather(eq.H, hard_rows_, rest_, x_.leftCols(nm));
-    x_.col(nm) = eq.h;
-    subtract_fixed(eq, eq.H, hard_rows_, x_.col(nm));
-    const double cond_b = hub_lu_.factor(hb_);
-    hub_lu_.solve_in_place(x_);
-    // J* = J_m - J_b X_m (the generalized Jacobian), t* = t - J_b X_h
-    gather(eq.J, task_rows_, hub_, jb_);
-    gather(eq.J, task_rows_, rest_, block_->a());
-    block_->a().noalias() -= jb_ * x_.leftCols(nm);
-    block_->b() = eq.t;
-    subtract_fixed(eq, eq.J, task_rows_, block_->b());
-    block_->b().noalias() -= jb_ * x_.col(nm);
-    const double cond = block_->solve(eq, rest_, qdd);
-    // qdd_b = X_h - X_m qdd_m
-    for (Index j = 0; j < nm; ++j) xm_[j] = qdd[rest_[j]];
-    xb_ = x_.col(nm);
-    xb_.noalias() -= x_.leftCols(nm) * xm_;
-    for (Index i = 0; i < nb; ++i) qdd[hub_[i]] = xb_[i];
-    return worse(cond, cond_b);
-  }
-
-  std::string name() const override { return "eliminate"; }
-
- private:
-  std::vector<Index> hub_, rest_, hard_rows_, task_rows_;
-  Matrix hb_, x_, jb_;
-  Vector xm_, xb_;
-  SquareSolver hub_lu_;
-  std::unique_ptr<BlockSolve> block_;
-};
-
-// ---------------------------------------------------------------- blocks + hub
-
-// Unknowns: the body columns x_b (n_b) and the hard rows' multipliers mu (n_b). Per
-// arm block k, with D = J[rows_k, cols_k], E = J[rows_k, body], H_k = H[:, cols_k],
-// r = t_k - D x0_k, G = D D^T + damping2 I and lambda_k the task multipliers,
-// stationarity gives
-//
-//     x_k      = x0_k - H_k^T mu - D^T lambda_k,
-//     lambda_k = G^-1 (E x_b - D H_k^T mu - r),
-//
-// and the hard rows and the body's stationarity (its weight is 0) close the system
-//
-//     [ H_b - sum F^T G^-1 E      -sum (H_k H_k^T - F^T G^-1 F) ] [x_b]   [ h - sum (H_k x0_k + F^T G^-1 r) ]
-//     [ sum E^T G^-1 E             H_b^T - sum E^T G^-1 F        ] [mu ] = [ sum E^T G^-1 r                  ]
-//
-// with F = D H_k^T. A square, undamped block has x_k = D^-1 (t_k - E x_b): its terms
-// are those above with G^-1 = D^-T D^-1 and the mu column exactly zero; when every
-// block is square the first row alone gives x_b (n_b unknowns).
-class HubSolver final : public Solver {
- public:
-  HubSolver(const Equation& eq, std::vector<Block> blocks, std::vector<Index> unused,
-            std::vector<Index> hub)
-      : blocks_(std::move(blocks)), unused_(std::move(unused)), hub_(std::move(hub)),
-        hard_rows_(range(eq.n_hard())), fallback_(eq) {
-    const Index nb = hub_.size(), mh = eq.n_hard();
-    coupled_ = !unused_.empty();
-    for (const Block& b : blocks_) {
-      const Index m = b.rows.size(), n = b.columns.size();
-      if (m > n) throw std::invalid_argument("hub solver: over-determined block");
-      arms_.emplace_back(m, n, nb, mh, m == n && eq.damping2 == 0.0);
-      coupled_ = coupled_ || !arms_.back().square;
-    }
-    hu_ = Matrix(mh, unused_.size());
-    xu_ = Vector(unused_.size());
-    const Index size = coupled_ ? 2 * nb : nb;
-    s_ = Matrix(size, size);
+RowsSolve::RowsSolve(Index nh, Index m, Index n, double damping2, bool unit_weights)
+    : a(nh + m, n), b(nh + m), x0(n), w(n), nh_(nh), n_(n), damping2_(damping2) {
+  if (nh + m > n)
+    throw std::invalid_argument("over-determined block (" + std::to_string(nh + m) +
+                                " rows, " + std::to_string(n) + " columns)");
+  if (damping2 == 0.0 && nh + m == n) {
+    mode_ = Mode::kSquare;
+    lu_ = SquareSolver(n);
+  } else if (unit_weights && (nh == 0 || damping2 == 0.0)) {
+    mode_ = Mode::kLeastNorm;
+    ln_ = LeastNormSolver(nh + m);
+    r_ = Vector(nh + m);
+  } else {
+    mode_ = Mode::kKkt;
+    const Index size = n + nh + m;
+    kkt_ = Matrix::Zero(size, size);
+    for (Index i = n + nh; i < size; ++i) kkt_(i, i) = -damping2;
     rhs_ = Vector(size);
     lu_ = SquareSolver(size);
   }
+}
+
+const char* RowsSolve::mode() const {
+  return mode_ == Mode::kSquare ? "lu" : mode_ == Mode::kLeastNorm ? "least-norm" : "kkt";
+}
+
+double RowsSolve::solve(VectorRef x) {
+  double cond;
+  switch (mode_) {
+    case Mode::kSquare:
+      cond = lu_.factor(a);
+      x = b;
+      lu_.solve_in_place(x);
+      break;
+    case Mode::kLeastNorm:
+      r_ = b;
+      r_.noalias() -= a * x0;
+      cond = ln_.factor(a, damping2_);
+      ln_.solve(a, r_, x);
+      x += x0;
+      break;
+    default: {  // [[diag(w), A^T], [A, -damping2 P_task]] [x; multipliers] = [w x0; b]
+      const Index rows = a.rows();
+      kkt_.topLeftCorner(n_, n_).diagonal() = w;
+      kkt_.bottomLeftCorner(rows, n_) = a;
+      kkt_.topRightCorner(n_, rows) = a.transpose();
+      rhs_.head(n_) = w.cwiseProduct(x0);
+      rhs_.tail(rows) = b;
+      cond = lu_.factor(kkt_);
+      lu_.solve_in_place(rhs_);
+      x = rhs_.head(n_);
+    }
+  }
+  (void)nh_;
+  return cond;
+}
+
+namespace {
+
+/// One block by the rule: its hard rows and task rows over its columns, densely.
+class DenseBlock final : public BlockSolver {
+ public:
+  DenseBlock(const Equation& eq, const BlockLayout& layout)
+      : layout_(layout), rs_(layout.hard.size(), layout.task.size(), layout.columns.size(),
+                             eq.damping2, layout.unit_weights),
+        x_(layout.columns.size()) {
+    for (size_t j = 0; j < layout.columns.size(); ++j) rs_.w[j] = eq.weight[layout.columns[j]];
+  }
 
   double solve(const Equation& eq, VectorRef qdd) override {
-    const Index nb = hub_.size();
-    s_.setZero();
-    gather(eq.H, hard_rows_, hub_, s_.topLeftCorner(nb, nb));
-    rhs_.head(nb) = eq.h;
-    subtract_fixed(eq, eq.H, hard_rows_, rhs_.head(nb));
-    if (coupled_) {
-      s_.bottomRightCorner(nb, nb) = s_.topLeftCorner(nb, nb).transpose();
-      rhs_.tail(nb).setZero();
-    }
-    double cond = 0.0;
-    for (size_t k = 0; k < blocks_.size(); ++k) cond = worse(cond, add_arm(eq, k));
-    if (!(cond <= kArmCondLimit) && !std::isnan(cond))
-      return fallback_.solve(eq, qdd);  // a singular arm block: J* itself may be regular
-    if (!unused_.empty()) {  // joints no task moves: x = x0 - H_u^T mu
-      gather(eq.H, hard_rows_, unused_, hu_);
-      s_.topRightCorner(nb, nb).noalias() -= hu_ * hu_.transpose();
-      for (size_t j = 0; j < unused_.size(); ++j) xu_[j] = eq.x0[unused_[j]];
-      rhs_.head(nb).noalias() -= hu_ * xu_;
-    }
-    cond = worse(cond, lu_.factor(s_));
-    lu_.solve_in_place(rhs_);
-    copy_fixed(eq, qdd);
-    for (Index i = 0; i < nb; ++i) qdd[hub_[i]] = rhs_[i];
-    for (size_t k = 0; k < blocks_.size(); ++k) back_substitute(k, qdd);
-    if (!unused_.empty()) {
-      xu_.noalias() -= hu_.transpose() * rhs_.tail(nb);
-      for (size_t j = 0; j < unused_.size(); ++j) qdd[unused_[j]] = xu_[j];
-    }
+    const auto& cols = layout_.columns;
+    const Index nh = layout_.hard.size(), m = layout_.task.size();
+    gather(eq.H, layout_.hard, cols, rs_.a.topRows(nh));
+    gather(eq.J, layout_.task, cols, rs_.a.bottomRows(m));
+    for (Index i = 0; i < nh; ++i) rs_.b[i] = eq.h[layout_.hard[i]];
+    for (Index i = 0; i < m; ++i) rs_.b[nh + i] = eq.t[layout_.task[i]];
+    for (size_t j = 0; j < cols.size(); ++j) rs_.x0[j] = eq.x0[cols[j]];
+    const double cond = rs_.solve(x_);
+    for (size_t j = 0; j < cols.size(); ++j) qdd[cols[j]] = x_[j];
     return cond;
   }
 
-  std::string name() const override { return "hub"; }
+  std::string name() const override { return rs_.mode(); }
 
  private:
-  /// Above this an arm block is treated as singular and the eliminating solver decides.
-  static constexpr double kArmCondLimit = 1e10;
-
-  struct Arm {
-    Arm(Index m, Index n, Index nb, Index mh, bool square_)
-        : square(square_), d(m, n), e(m, nb), hk(mh, n), f(m, mh), r(m), x0(n), x(n),
-          lam(m), lu(square_ ? n : 0), ln(square_ ? 0 : m) {}
-    bool square;
-    Matrix d;   ///< D = J[rows, cols]
-    Matrix e;   ///< E = J[rows, body]; whitened (L^-1 E), or P = D^-1 E when square
-    Matrix hk;  ///< H_k = H[:, cols]
-    Matrix f;   ///< F = D H_k^T, whitened (L^-1 F)
-    Vector r;   ///< t - D x0, whitened; a = D^-1 t when square
-    Vector x0, x, lam;
-    SquareSolver lu;
-    LeastNormSolver ln;
-  };
-
-  /// Factor arm k and add its terms to the hub system; returns its condition estimate.
-  double add_arm(const Equation& eq, size_t k) {
-    const Index nb = hub_.size();
-    const Block& blk = blocks_[k];
-    Arm& arm = arms_[k];
-    gather(eq.J, blk.rows, blk.columns, arm.d);
-    gather(eq.J, blk.rows, hub_, arm.e);
-    gather(eq.H, hard_rows_, blk.columns, arm.hk);
-    for (size_t i = 0; i < blk.rows.size(); ++i) arm.r[i] = eq.t[blk.rows[i]];
-    subtract_fixed(eq, eq.J, blk.rows, arm.r);
-    for (size_t j = 0; j < blk.columns.size(); ++j) arm.x0[j] = eq.x0[blk.columns[j]];
-    auto top_left = s_.topLeftCorner(nb, nb);
-    auto top = rhs_.head(nb);
-    if (arm.square) {  // x_k = a - P x_b with a = D^-1 t, P = D^-1 E
-      const double cond = arm.lu.factor(arm.d);
-      arm.lu.solve_in_place(arm.e);
-      arm.lu.solve_in_place(arm.r);
-      top_left.noalias() -= arm.hk * arm.e;
-      top.noalias() -= arm.hk * arm.r;
-      if (coupled_) {  // G^-1 = D^-T D^-1, F = D H_k^T, D^-1 r = a - x0
-        s_.bottomLeftCorner(nb, nb).noalias() += arm.e.transpose() * arm.e;
-        s_.bottomRightCorner(nb, nb).noalias() -= arm.e.transpose() * arm.hk.transpose();
-        arm.x = arm.r - arm.x0;
-        rhs_.tail(nb).noalias() += arm.e.transpose() * arm.x;
-      }
-      return cond;
-    }
-    // redundant or damped: G = D D^T + damping2 I = L L^T; whiten E, F and r by L^-1
-    const double cond = arm.ln.factor(arm.d, eq.damping2);
-    arm.r.noalias() -= arm.d * arm.x0;
-    arm.f.noalias() = arm.d * arm.hk.transpose();
-    arm.ln.whiten_in_place(arm.e);
-    arm.ln.whiten_in_place(arm.f);
-    arm.ln.whiten_in_place(arm.r);
-    auto top_right = s_.topRightCorner(nb, nb);
-    top_left.noalias() -= arm.f.transpose() * arm.e;
-    top_right.noalias() -= arm.hk * arm.hk.transpose();
-    top_right.noalias() += arm.f.transpose() * arm.f;
-    top.noalias() -= arm.hk * arm.x0;
-    top.noalias() -= arm.f.transpose() * arm.r;
-    s_.bottomLeftCorner(nb, nb).noalias() += arm.e.transpose() * arm.e;
-    s_.bottomRightCorner(nb, nb).noalias() -= arm.e.transpose() * arm.f;
-    rhs_.tail(nb).noalias() += arm.e.transpose() * arm.r;
-    return cond;
-  }
-
-  /// Arm k's accelerations from the hub unknowns (x_b, mu).
-  void back_substitute(size_t k, VectorRef qdd) {
-    const Index nb = hub_.size();
-    Arm& arm = arms_[k];
-    const auto xb = rhs_.head(nb);
-    if (arm.square) {
-      arm.x = arm.r;
-      arm.x.noalias() -= arm.e * xb;
-    } else {  // lambda = L^-T (L^-1 E x_b - L^-1 F mu - L^-1 r); x = x0 - H_k^T mu - D^T lambda
-      const auto mu = rhs_.tail(nb);
-      arm.lam.noalias() = arm.e * xb;
-      arm.lam.noalias() -= arm.f * mu;
-      arm.lam -= arm.r;
-      arm.ln.unwhiten_in_place(arm.lam);
-      arm.x = arm.x0;
-      arm.x.noalias() -= arm.hk.transpose() * mu;
-      arm.x.noalias() -= arm.d.transpose() * arm.lam;
-    }
-    const std::vector<Index>& cols = blocks_[k].columns;
-    for (size_t j = 0; j < cols.size(); ++j) qdd[cols[j]] = arm.x[j];
-  }
-
-  std::vector<Block> blocks_;
-  std::vector<Index> unused_, hub_, hard_rows_;
-  std::vector<Arm> arms_;
-  Matrix hu_, s_;
-  Vector xu_, rhs_;
-  SquareSolver lu_;
-  bool coupled_ = false;
-  EliminatingSolver fallback_;
+  BlockLayout layout_;
+  RowsSolve rs_;
+  Vector x_;
 };
 
 }  // namespace
 
-std::unique_ptr<Solver> make_block_solver(const Equation& eq, bool split) {
-  return std::make_unique<BlockSolver>(eq, split);
+// ---------------------------------------------------------------- body elimination
+
+EliminatingBlock::EliminatingBlock(const Equation& eq, const BlockLayout& layout)
+    : layout_(layout), nb_(layout.eliminate),
+      reduced_(layout.hard.size() - layout.eliminate, layout.task.size(),
+               layout.columns.size() - layout.eliminate, eq.damping2,
+               layout.reduced_unit_weights) {
+  const Index n = layout.columns.size(), nh = layout.hard.size(), m = layout.task.size();
+  if (nb_ <= 0 || nb_ > nh) throw std::invalid_argument("eliminating solver: no body block");
+  body_cols_.assign(layout.columns.begin(), layout.columns.begin() + nb_);
+  rest_cols_.assign(layout.columns.begin() + nb_, layout.columns.end());
+  body_rows_.assign(layout.hard.begin(), layout.hard.begin() + nb_);
+  other_rows_.assign(layout.hard.begin() + nb_, layout.hard.end());
+  hb_ = Matrix(nb_, nb_);
+  x_ = Matrix(nb_, n - nb_ + 1);
+  ab_ = Matrix(nh - nb_ + m, nb_);
+  xm_ = Vector(n - nb_);
+  lu_ = SquareSolver(nb_);
+  for (Index j = 0; j < n - nb_; ++j) reduced_.w[j] = eq.weight[rest_cols_[j]];
 }
 
-std::unique_ptr<Solver> make_dense_solver(const Equation& eq) {
-  return std::make_unique<DenseSolver>(eq);
+double EliminatingBlock::solve(const Equation& eq, VectorRef qdd) {
+  const Index nr = rest_cols_.size(), no = other_rows_.size(), m = layout_.task.size();
+  // X = H_b^-1 [H_m | h_b]: body accelerations per joint acceleration, and at rest
+  gather(eq.H, body_rows_, body_cols_, hb_);
+  gather(eq.H, body_rows_, rest_cols_, x_.leftCols(nr));
+  for (Index i = 0; i < nb_; ++i) x_(i, nr) = eq.h[body_rows_[i]];
+  const double cond_b = lu_.factor(hb_);
+  lu_.solve_in_place(x_);
+  // the generalized Jacobian J* = J_m - J_b X_m (and the other hard rows alike),
+  // t* = t - J_b X_h
+  Matrix& a = reduced_.a;
+  gather(eq.H, other_rows_, rest_cols_, a.topRows(no));
+  gather(eq.J, layout_.task, rest_cols_, a.bottomRows(m));
+  gather(eq.H, other_rows_, body_cols_, ab_.topRows(no));
+  gather(eq.J, layout_.task, body_cols_, ab_.bottomRows(m));
+  for (Index i = 0; i < no; ++i) reduced_.b[i] = eq.h[other_rows_[i]];
+  for (Index i = 0; i < m; ++i) reduced_.b[no + i] = eq.t[layout_.task[i]];
+  a.noalias() -= ab_ * x_.leftCols(nr);
+  reduced_.b.noalias() -= ab_ * x_.col(nr);
+  for (Index j = 0; j < nr; ++j) reduced_.x0[j] = eq.x0[rest_cols_[j]];
+  const double cond = reduced_.solve(xm_);
+  // qdd_b = X_h - X_m qdd_m
+  for (Index j = 0; j < nr; ++j) qdd[rest_cols_[j]] = xm_[j];
+  for (Index i = 0; i < nb_; ++i) qdd[body_cols_[i]] = x_(i, nr) - x_.row(i).head(nr).dot(xm_);
+  return worse(cond, cond_b);
 }
 
-std::unique_ptr<Solver> make_eliminating_solver(const Equation& eq) {
-  return std::make_unique<EliminatingSolver>(eq);
+std::string EliminatingBlock::name() const {
+  return std::string("eliminate/") + reduced_.mode();
 }
 
-std::unique_ptr<Solver> make_hub_solver(const Equation& eq) {
-  std::vector<Index> hub, rest;
-  split_hub(eq, &hub, &rest);
-  std::vector<Index> unused;
-  std::vector<Block> blocks = decompose(eq.task_groups, rest, false, &unused);
-  // every task group must reach at most one block's columns besides the hub: true by
-  // construction of the decomposition; a block spanning all joints gains nothing
-  if (blocks.size() < 2 && unused.empty()) return nullptr;
-  return std::make_unique<HubSolver>(eq, std::move(blocks), std::move(unused), std::move(hub));
+// ---------------------------------------------------------------- the whole Equation
+
+namespace {
+
+class StepSolver final : public Solver {
+ public:
+  StepSolver(std::vector<std::unique_ptr<BlockSolver>> blocks, std::vector<Index> unused)
+      : blocks_(std::move(blocks)), unused_(std::move(unused)) {}
+
+  double solve(Equation& eq, VectorRef qdd) override {
+    for (Index c : eq.fixed_columns) qdd[c] = eq.fixed[c];
+    if (!eq.fixed_is_zero) {  // given accelerations enter the right-hand side (Eq. 13)
+      for (Index c : eq.fixed_columns) {
+        const double given = eq.fixed[c];
+        if (eq.n_task()) eq.t.noalias() -= eq.J.col(c) * given;
+        if (eq.n_hard()) eq.h.noalias() -= eq.H.col(c) * given;
+      }
+    }
+    double cond = 0.0;
+    for (auto& b : blocks_) cond = worse(cond, b->solve(eq, qdd));
+    for (Index c : unused_) qdd[c] = eq.x0[c];  // joint columns no row moves follow x0
+    if (!qdd.allFinite() && std::isfinite(cond)) cond = kNaN;
+    return cond;
+  }
+
+  long fallbacks() const override {
+    long n = 0;
+    for (const auto& b : blocks_) n += b->fallbacks();
+    return n;
+  }
+
+  std::string name() const override {
+    std::string out;
+    for (const auto& b : blocks_) out += (out.empty() ? "" : ",") + b->name();
+    return out;
+  }
+
+ private:
+  std::vector<std::unique_ptr<BlockSolver>> blocks_;
+  std::vector<Index> unused_;
+};
+
+}  // namespace
+
+std::unique_ptr<Solver> make_solver(const Equation& eq, const std::vector<BlockLayout>& blocks,
+                                    const std::vector<Index>& unused, bool structured,
+                                    const std::string& method, double cond_limit) {
+  if (method != "auto" && method != "eliminate" && method != "hub")
+    throw std::invalid_argument("unknown structured method '" + method +
+                                "'; methods are: auto, eliminate, hub");
+  std::vector<std::unique_ptr<BlockSolver>> out;
+  for (const BlockLayout& layout : blocks) {
+    for (Index r : layout.hard)
+      if (r < 0 || r >= eq.n_hard()) throw std::invalid_argument("block hard row out of range");
+    for (Index r : layout.task)
+      if (r < 0 || r >= eq.n_task()) throw std::invalid_argument("block task row out of range");
+    for (Index c : layout.columns)
+      if (c < 0 || c >= eq.nv) throw std::invalid_argument("block column out of range");
+    if (structured && layout.eliminate > 0) {
+      std::unique_ptr<BlockSolver> hub;
+      if (method != "eliminate") hub = make_hub_block(eq, layout, cond_limit, method == "hub");
+      out.push_back(hub ? std::move(hub) : std::make_unique<EliminatingBlock>(eq, layout));
+    } else {
+      out.push_back(std::make_unique<DenseBlock>(eq, layout));
+    }
+  }
+  return std::make_unique<StepSolver>(std::move(out), unused);
 }
 
 }  // namespace ffct::native

@@ -26,6 +26,7 @@
 
 #include "step.hpp"
 
+#include <pinocchio/algorithm/center-of-mass.hpp>
 #include <pinocchio/algorithm/centroidal.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
@@ -43,49 +44,191 @@
 
 namespace ffct::native {
 
-// ---------------------------------------------------------------- row sources
+namespace {
 
-FrameRows::FrameRows(const Model& model, pinocchio::FrameIndex frame, std::vector<Index> select)
-    : frame_(frame), select_(std::move(select)), jacobian_(6, model.nv) {
-  jacobian_.setZero();
-  support_ = support(model);
-}
+constexpr auto kLWA = pinocchio::LOCAL_WORLD_ALIGNED;
 
-std::vector<Index> FrameRows::support(const Model& model) const {
+/// The v columns that move joint ``joint``: those of its supporting joints, sorted.
+std::vector<Index> joint_support(const Model& model, pinocchio::JointIndex joint) {
   std::vector<Index> cols;
-  const auto joint = model.frames[frame_].parentJoint;
   for (const auto j : model.supports[joint])
     for (int k = 0; k < model.nvs[j]; ++k) cols.push_back(model.idx_vs[j] + k);
   std::sort(cols.begin(), cols.end());
   return cols;
 }
 
+std::vector<Index> frame_support(const Model& model, pinocchio::FrameIndex frame) {
+  return joint_support(model, model.frames[frame].parentJoint);
+}
+
+std::vector<Index> merged(std::vector<Index> a, const std::vector<Index>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  std::sort(a.begin(), a.end());
+  a.erase(std::unique(a.begin(), a.end()), a.end());
+  return a;
+}
+
+std::vector<Index> all_columns(const Model& model) {
+  std::vector<Index> cols(model.nv);
+  for (Index c = 0; c < model.nv; ++c) cols[c] = c;
+  return cols;
+}
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& r) {
+  Eigen::Matrix3d s;
+  s << 0.0, -r[2], r[1], r[2], 0.0, -r[0], -r[1], r[0], 0.0;
+  return s;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- row sources
+
+FrameRows::FrameRows(const Model& model, pinocchio::FrameIndex frame, std::vector<Index> select)
+    : RowSource(std::move(select)), frame_(frame), jacobian_(Matrix6x::Zero(6, model.nv)) {
+  support_ = frame_support(model, frame);
+}
+
 void FrameRows::write(const Model& model, Data& data, MatrixRef rows, VectorRef drift) {
   // LWA Jacobian over the supporting joints (Eq. 1); the other columns stay zero
-  pinocchio::getFrameJacobian(model, data, frame_, pinocchio::LOCAL_WORLD_ALIGNED, jacobian_);
+  pinocchio::getFrameJacobian(model, data, frame_, kLWA, jacobian_);
   // Eq. (3)'s J-dot u: the classical acceleration at zero generalized acceleration
-  const auto acc = pinocchio::getFrameClassicalAcceleration(model, data, frame_,
-                                                            pinocchio::LOCAL_WORLD_ALIGNED)
-                       .toVector();
+  const auto acc = pinocchio::getFrameClassicalAcceleration(model, data, frame_, kLWA).toVector();
   for (size_t i = 0; i < select_.size(); ++i) {
     for (Index c : support_) rows(i, c) = jacobian_(select_[i], c);
     drift[i] = acc[select_[i]];
   }
 }
 
-std::vector<Index> MomentumRows::support(const Model& model) const {
-  std::vector<Index> cols(model.nv);
-  for (Index c = 0; c < model.nv; ++c) cols[c] = c;
-  return cols;
+double FrameRows::library_calls(const Model& model, Data& data) {
+  pinocchio::getFrameJacobian(model, data, frame_, kLWA, jacobian_);
+  return jacobian_(0, support_.back()) +
+         pinocchio::getFrameClassicalAcceleration(model, data, frame_, kLWA).linear()[0];
 }
 
-void MomentumRows::write(const Model& model, Data& data, MatrixRef rows, VectorRef drift) {
+CenterOfMassRows::CenterOfMassRows(const Model& model, std::vector<Index> select)
+    : RowSource(std::move(select)) {
+  support_ = all_columns(model);
+}
+
+void CenterOfMassRows::write(const Model&, Data& data, MatrixRef rows, VectorRef drift) {
+  for (size_t i = 0; i < select_.size(); ++i) {
+    rows.row(i) = data.Jcom.row(select_[i]);
+    drift[i] = data.acom[0][select_[i]];
+  }
+}
+
+RelativeRows::RelativeRows(const Model& model, pinocchio::FrameIndex frame,
+                           pinocchio::FrameIndex reference, std::vector<Index> select)
+    : RowSource(std::move(select)), frame_(frame), reference_(reference),
+      jf_(Matrix6x::Zero(6, model.nv)), jr_(Matrix6x::Zero(6, model.nv)),
+      rel_(Matrix6x::Zero(6, model.nv)) {
+  support_ = merged(frame_support(model, frame), frame_support(model, reference));
+}
+
+void RelativeRows::write(const Model& model, Data& data, MatrixRef rows, VectorRef drift) {
+  const auto& ref = pinocchio::updateFramePlacement(model, data, reference_);
+  const auto& frm = pinocchio::updateFramePlacement(model, data, frame_);
+  const auto v_ref = pinocchio::getFrameVelocity(model, data, reference_, kLWA);
+  const auto v_f = pinocchio::getFrameVelocity(model, data, frame_, kLWA);
+  pinocchio::getFrameJacobian(model, data, frame_, kLWA, jf_);
+  pinocchio::getFrameJacobian(model, data, reference_, kLWA, jr_);
+  const auto a_f = pinocchio::getFrameClassicalAcceleration(model, data, frame_, kLWA);
+  const auto a_ref = pinocchio::getFrameClassicalAcceleration(model, data, reference_, kLWA);
+  const Eigen::Matrix3d rt = ref.rotation().transpose();
+  const Eigen::Vector3d r = frm.translation() - ref.translation();
+  const Eigen::Vector3d w = v_ref.angular();
+  const Eigen::Matrix3d rx = skew(r);
+  for (Index c : support_) {
+    const Eigen::Vector3d lin =
+        jf_.col(c).head<3>() - jr_.col(c).head<3>() + rx * jr_.col(c).tail<3>();
+    const Eigen::Vector3d ang = jf_.col(c).tail<3>() - jr_.col(c).tail<3>();
+    rel_.col(c).head<3>() = rt * lin;
+    rel_.col(c).tail<3>() = rt * ang;
+  }
+  Eigen::Matrix<double, 6, 1> d;
+  d.head<3>() = rt * (a_f.linear() - a_ref.linear() + r.cross(a_ref.angular()) -
+                      2.0 * w.cross(v_f.linear() - v_ref.linear()) + w.cross(w.cross(r)));
+  d.tail<3>() = rt * (a_f.angular() - a_ref.angular() - w.cross(v_f.angular()));
+  for (size_t i = 0; i < select_.size(); ++i) {
+    for (Index c : support_) rows(i, c) = rel_(select_[i], c);
+    drift[i] = d[select_[i]];
+  }
+}
+
+double RelativeRows::library_calls(const Model& model, Data& data) {
+  double sink = pinocchio::updateFramePlacement(model, data, reference_).translation()[0];
+  sink += pinocchio::updateFramePlacement(model, data, frame_).translation()[0];
+  sink += pinocchio::getFrameVelocity(model, data, reference_, kLWA).linear()[0];
+  sink += pinocchio::getFrameVelocity(model, data, frame_, kLWA).linear()[0];
+  pinocchio::getFrameJacobian(model, data, frame_, kLWA, jf_);
+  pinocchio::getFrameJacobian(model, data, reference_, kLWA, jr_);
+  sink += pinocchio::getFrameClassicalAcceleration(model, data, frame_, kLWA).linear()[0];
+  sink += pinocchio::getFrameClassicalAcceleration(model, data, reference_, kLWA).linear()[0];
+  return sink + jf_(0, support_.back()) + jr_(0, support_.back());
+}
+
+ClosureRows::ClosureRows(const Model& model, pinocchio::FrameIndex hand,
+                         pinocchio::FrameIndex site, std::vector<Index> select)
+    : RowSource(std::move(select)), hand_(hand), site_(site), jh_(Matrix6x::Zero(6, model.nv)),
+      js_(Matrix6x::Zero(6, model.nv)) {
+  support_ = merged(frame_support(model, hand), frame_support(model, site));
+}
+
+void ClosureRows::write(const Model& model, Data& data, MatrixRef rows, VectorRef drift) {
+  pinocchio::getFrameJacobian(model, data, hand_, kLWA, jh_);
+  pinocchio::getFrameJacobian(model, data, site_, kLWA, js_);
+  const auto d = (pinocchio::getFrameClassicalAcceleration(model, data, hand_, kLWA).toVector() -
+                  pinocchio::getFrameClassicalAcceleration(model, data, site_, kLWA).toVector())
+                     .eval();
+  for (size_t i = 0; i < select_.size(); ++i) {
+    for (Index c : support_) rows(i, c) = jh_(select_[i], c) - js_(select_[i], c);
+    drift[i] = d[select_[i]];
+  }
+}
+
+double ClosureRows::library_calls(const Model& model, Data& data) {
+  pinocchio::getFrameJacobian(model, data, hand_, kLWA, jh_);
+  pinocchio::getFrameJacobian(model, data, site_, kLWA, js_);
+  return jh_(0, support_.back()) + js_(0, support_.back()) +
+         pinocchio::getFrameClassicalAcceleration(model, data, hand_, kLWA).linear()[0] +
+         pinocchio::getFrameClassicalAcceleration(model, data, site_, kLWA).linear()[0];
+}
+
+MomentumRows::MomentumRows(const Model& model, std::vector<Index> select)
+    : RowSource(std::move(select)) {
+  support_ = all_columns(model);
+}
+
+void MomentumRows::write(const Model&, Data& data, MatrixRef rows, VectorRef drift) {
   const auto dhg = data.dhg.toVector();  // A_g-dot v: the momentum rate at qdd = 0
   for (size_t i = 0; i < select_.size(); ++i) {
     rows.row(i) = data.Ag.row(select_[i]);
     drift[i] = dhg[select_[i]];
   }
-  (void)model;
+}
+
+std::unique_ptr<RowSource> make_rows(const Model& model, const std::string& kind, long frame,
+                                     long reference, const std::vector<long>& select) {
+  const long limit = kind == "com" ? 2 : 5;
+  for (long r : select)
+    if (r < 0 || r > limit)
+      throw std::invalid_argument(kind + " rows must be in 0.." + std::to_string(limit));
+  const std::vector<Index> rows(select.begin(), select.end());
+  auto check = [&](long id) {
+    if (id < 0 || id >= static_cast<long>(model.nframes))
+      throw std::invalid_argument("frame id " + std::to_string(id) + " out of range");
+    return static_cast<pinocchio::FrameIndex>(id);
+  };
+  if (kind == "frame") return std::make_unique<FrameRows>(model, check(frame), rows);
+  if (kind == "com") return std::make_unique<CenterOfMassRows>(model, rows);
+  if (kind == "relative")
+    return std::make_unique<RelativeRows>(model, check(frame), check(reference), rows);
+  if (kind == "closure")
+    return std::make_unique<ClosureRows>(model, check(frame), check(reference), rows);
+  if (kind == "momentum") return std::make_unique<MomentumRows>(model, rows);
+  throw std::invalid_argument("unknown row source '" + kind +
+                              "'; sources are: frame, com, relative, closure, momentum");
 }
 
 // ---------------------------------------------------------------- the step
@@ -108,59 +251,87 @@ struct Step::Impl {
   Model model;
   Data data, spare;
   StepSpec spec;
-  bool full_order;
   Index nb;
   std::vector<std::unique_ptr<RowSource>> hard, task;
   Pass pass;
   std::unique_ptr<Equation> eq;
   std::unique_ptr<Solver> solver;
-  Vector q, v, v_model, zero, x_ref, qdd, drift;
+  std::unique_ptr<WrenchDistribution> wrench;
+  Index n_momentum = 0, extra_dim = 0;
+  enum class BodyMotion { kConstantTwist, kZero, kFreeDrift, kGiven } motion;
+  Vector q, v, v_model, zero, x_ref, qdd, drift, q_ref;
+  Eigen::Matrix<double, 6, 6> body_inertia;
   Eigen::Map<const Vector> map(const double* p, Index n) const { return {p, n}; }
 
   Impl(const Model& m, const StepSpec& s)
-      : model(m), data(model), spare(model), spec(s), full_order(s.controller == "full-order"),
-        nb(s.body_nv) {
-    if (!full_order && s.controller != "simplified")
-      throw std::invalid_argument("unknown controller '" + s.controller +
-                                  "'; controllers are: simplified, full-order");
+      : model(m), data(model), spare(model), spec(s), nb(s.body_nv) {
     if (nb < 0 || nb > model.nv) throw std::invalid_argument("body_nv out of range");
-    if (full_order) hard.push_back(std::make_unique<MomentumRows>(as_index(s.momentum_rows)));
-    for (const TaskSpec& t : s.tasks) {
-      if (t.frame_id < 0 || t.frame_id >= static_cast<long>(model.nframes))
-        throw std::invalid_argument("frame id " + std::to_string(t.frame_id) + " out of range");
-      for (long r : t.rows)
-        if (r < 0 || r > 5) throw std::invalid_argument("task rows must be in 0..5");
-      task.push_back(std::make_unique<FrameRows>(model, t.frame_id, as_index(t.rows)));
+    for (const RowSpec& r : s.hard) {
+      if (r.kind == "momentum") {
+        if (!hard.empty()) throw std::invalid_argument("momentum rows must come first");
+        n_momentum = r.rows.size();
+      }
+      hard.push_back(make_rows(model, r.kind, r.frame, r.reference, r.rows));
+    }
+    for (const RowSpec& r : s.tasks) {
+      if (r.kind == "momentum" || r.kind == "closure")
+        throw std::invalid_argument(r.kind + " rows are hard rows, not task rows");
+      task.push_back(make_rows(model, r.kind, r.frame, r.reference, r.rows));
     }
     if (task.empty()) throw std::invalid_argument("a step needs at least one task");
     for (const auto& src : hard) pass |= src->pass();
     for (const auto& src : task) pass |= src->pass();
 
-    // columns: all free for the full-order controller; the joints for the simplified
-    // one, whose body columns are fixed at the assumed body acceleration (Eq. 9)
-    std::vector<Index> free;
-    for (Index c = full_order ? 0 : nb; c < model.nv; ++c) free.push_back(c);
-    // weights: 1 on joints; the body's are 0 when the momentum rows determine it
-    Vector weight = Vector::Ones(model.nv);
-    if (full_order) weight.head(nb).setZero();
-    eq = std::make_unique<Equation>(model.nv, groups(hard), groups(task), free, weight);
+    if (static_cast<Index>(s.weights.size()) != model.nv)
+      throw std::invalid_argument("weights must have nv entries");
+    for (long c : s.fixed)
+      if (c < 0 || c >= model.nv) throw std::invalid_argument("fixed column out of range");
+    for (long c : s.unused)
+      if (c < 0 || c >= model.nv) throw std::invalid_argument("unused column out of range");
+    eq = std::make_unique<Equation>(model.nv, groups(hard), groups(task), as_index(s.fixed),
+                                    Eigen::Map<const Vector>(s.weights.data(), model.nv));
     eq->damping2 = s.damping * s.damping;
+    std::vector<BlockLayout> layouts;
+    for (const BlockSpec& b : s.blocks)
+      layouts.push_back(BlockLayout{as_index(b.hard), as_index(b.task), as_index(b.columns),
+                                    b.eliminate, b.unit_weights, b.reduced_unit_weights});
+    solver = make_solver(*eq, layouts, as_index(s.unused), s.structured, s.method, s.cond_limit);
 
-    const std::string& method = s.method;
-    if (!full_order) {
-      if (method != "blocks") throw std::invalid_argument("simplified method must be 'blocks'");
-      solver = make_block_solver(*eq, s.split_arms);
-    } else if (method == "augmented") {
-      solver = make_dense_solver(*eq);
-    } else if (method == "structured" || method == "eliminate") {
-      if (method == "structured") solver = make_hub_solver(*eq);
-      if (!solver) solver = make_eliminating_solver(*eq);
-    } else {
-      throw std::invalid_argument("unknown full-order method '" + method +
-                                  "'; methods are: augmented, structured, eliminate");
+    if (s.body_motion == "constant-twist") motion = BodyMotion::kConstantTwist;
+    else if (s.body_motion == "zero") motion = BodyMotion::kZero;
+    else if (s.body_motion == "free-drift") motion = BodyMotion::kFreeDrift;
+    else if (s.body_motion == "given") motion = BodyMotion::kGiven;
+    else
+      throw std::invalid_argument("unknown body motion '" + s.body_motion +
+                                  "'; motions are: constant-twist, zero, free-drift, given");
+    if (motion != BodyMotion::kConstantTwist && nb != 6 && nb != 3)
+      throw std::invalid_argument("body motion '" + s.body_motion + "' needs a free-flyer or "
+                                  "planar body");
+    if (motion == BodyMotion::kFreeDrift) {
+      if (s.body_joint <= 0 || s.body_joint >= static_cast<long>(model.njoints))
+        throw std::invalid_argument("body_joint out of range");
+      body_inertia = model.inertias[s.body_joint].matrix();
+    }
+    if (s.extra == "momentum_rate") extra_dim = n_momentum;
+    else if (s.extra == "body_accel") extra_dim = nb;
+    else if (s.extra != "none")
+      throw std::invalid_argument("unknown extra input '" + s.extra +
+                                  "'; inputs are: none, momentum_rate, body_accel");
+    if (s.extra == "momentum_rate" && n_momentum == 0)
+      throw std::invalid_argument("a momentum_rate input needs momentum rows");
+    if (s.wrench.enabled) {
+      if (hard.size() < 1 + (n_momentum ? 1 : 0))
+        throw std::invalid_argument("a wrench distribution needs closure rows");
+      wrench = std::make_unique<WrenchDistribution>(s.wrench, model.nv);
+      for (long j : s.wrench.hand_joints)
+        if (j < 0 || j >= static_cast<long>(model.njoints))
+          throw std::invalid_argument("wrench distribution: bad hand joint");
+      if (s.wrench.object_joint <= 0 || s.wrench.object_joint >= static_cast<long>(model.njoints))
+        throw std::invalid_argument("wrench distribution: bad object joint");
     }
     if (!s.q_ref.empty() && static_cast<Index>(s.q_ref.size()) != model.nq)
       throw std::invalid_argument("q_ref must have nq entries");
+    q_ref = s.q_ref.empty() ? Vector::Zero(model.nq) : map(s.q_ref.data(), model.nq).eval();
     x_ref = Vector::Zero(model.nv);
     v_model = Vector::Zero(model.nv);
     zero = Vector::Zero(model.nv);
@@ -172,7 +343,7 @@ struct Step::Impl {
     std::vector<RowGroup> out;
     Index first = 0;
     for (const auto& src : sources) {
-      out.push_back(RowGroup{first, src->dim(), src->support(model)});
+      out.push_back(RowGroup{first, src->dim(), src->support()});
       first += src->dim();
     }
     return out;
@@ -191,6 +362,10 @@ struct Step::Impl {
       } else {  // mimic joints: data.J has extra columns; let Pinocchio map them
         pinocchio::computeCentroidalMap(model, data, q_);
       }
+    }
+    if (pass.center_of_mass) {
+      pinocchio::centerOfMass(model, data, pinocchio::KinematicLevel::ACCELERATION, true);
+      pinocchio::jacobianCenterOfMass(model, data, false);
     }
   }
 
@@ -215,13 +390,16 @@ struct Step::Impl {
     }
   }
 
-  /// Rows of every source into the Equation: hard h = rate - drift, task t = a_des - drift.
+  /// Rows of every source into the Equation: hard h = target - drift, task t = a_des - drift.
   void write_rows(const double* desired, const double* rate) {
     Index first = 0;
     for (const auto& src : hard) {
       const Index m = src->dim();
       src->write(model, data, eq->H.middleRows(first, m), drift.head(m));
-      for (Index i = 0; i < m; ++i) eq->h[first + i] = (rate ? rate[first + i] : 0.0) - drift[i];
+      for (Index i = 0; i < m; ++i) {
+        const Index row = first + i;
+        eq->h[row] = (rate && row < n_momentum ? rate[row] : 0.0) - drift[i];
+      }
       first += m;
     }
     first = 0;
@@ -233,19 +411,63 @@ struct Step::Impl {
     }
   }
 
-  /// Posture objective on the joint columns, x0 = kp difference(q, q_ref) - kv v.
-  void posture(const Vector& q_, const Vector& v_) {
-    if (spec.kp != 0.0 && !spec.q_ref.empty()) {
-      pinocchio::difference(model, q_, map(spec.q_ref.data(), model.nq), x_ref);
-      eq->x0.tail(model.nv - nb) = spec.kp * x_ref.tail(model.nv - nb);
-    } else {
-      eq->x0.tail(model.nv - nb).setZero();
+  /// The fixed (body) columns' accelerations: the assumed body motion, or given.
+  void body_motion(const Vector& v_, const double* given) {
+    eq->fixed_is_zero = false;
+    if (given) {
+      for (Index c = 0; c < nb; ++c) eq->fixed[c] = given[c];
+      return;
     }
-    eq->x0.tail(model.nv - nb) -= spec.kv * v_.tail(model.nv - nb);
+    switch (motion) {
+      case BodyMotion::kZero:  // the body frame's origin does not accelerate, nor does it turn
+        if (nb == 6) {
+          const Eigen::Vector3d lin = v_.head<3>(), ang = v_.segment<3>(3);
+          eq->fixed.head<3>() = -ang.cross(lin);
+          eq->fixed.segment<3>(3).setZero();
+        } else {  // planar (vx, vy, w), body frame
+          eq->fixed[0] = v_[2] * v_[1];
+          eq->fixed[1] = -v_[2] * v_[0];
+          eq->fixed[2] = 0.0;
+        }
+        break;
+      case BodyMotion::kFreeDrift: {  // torque-free: (S^T I S) a = -S^T (v x* (I v)), v = S v_b
+        Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 6> s =
+            Eigen::Matrix<double, 6, 6>::Identity().leftCols(nb);
+        if (nb == 3) {
+          s.setZero(6, 3);
+          s(0, 0) = s(1, 1) = s(5, 2) = 1.0;
+        }
+        const Eigen::Matrix<double, 6, 1> vb = s * v_.head(nb);
+        const Eigen::Matrix<double, 6, 1> h = body_inertia * vb;
+        Eigen::Matrix<double, 6, 1> bias;  // v x* h: (w x h_lin, v x h_lin + w x h_ang)
+        bias.head<3>() = vb.tail<3>().cross(h.head<3>());
+        bias.tail<3>() = vb.head<3>().cross(h.head<3>()) + vb.tail<3>().cross(h.tail<3>());
+        const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> inertia =
+            s.transpose() * body_inertia * s;
+        eq->fixed.head(nb) = inertia.partialPivLu().solve(-(s.transpose() * bias));
+        break;
+      }
+      case BodyMotion::kGiven:
+        throw std::invalid_argument("body_accel: this step needs the body acceleration");
+      default:
+        eq->fixed.head(nb).setZero();
+        eq->fixed_is_zero = true;
+    }
+  }
+
+  /// Posture objective on the joint columns, x0 = kp difference(q, q_ref) - kv v.
+  void posture(const Vector& q_, const Vector& vm) {
+    eq->x0 = vm * -spec.kv;
+    if (spec.kp != 0.0 && !spec.q_ref.empty()) {
+      pinocchio::difference(model, q_, q_ref, x_ref);
+      eq->x0 += spec.kp * x_ref;
+    }
+    eq->x0.head(nb).setZero();
   }
 
   double compute(const double* q_, const double* v_, const double* desired, const double* extra,
-                 double* force, double* qdd_out) {
+                 double* force, double* qdd_out, double* wrenches, double* squeeze,
+                 double* wrench_cond) {
     q = map(q_, model.nq);
     v = map(v_, model.nv);
     const Vector* vm = &v;
@@ -255,19 +477,32 @@ struct Step::Impl {
       vm = &v_model;
     }
     kinematics(q, *vm);
-    write_rows(desired, full_order ? extra : nullptr);
-    posture(q, v);
-    if (!full_order) {  // Eq. (9) zero body acceleration, or Eq. (13) a known one
-      eq->fixed_is_zero = extra == nullptr;
-      for (Index c = 0; c < nb; ++c) eq->fixed[c] = extra ? extra[c] : 0.0;
-    }
+    write_rows(desired, spec.extra == "momentum_rate" ? extra : nullptr);
+    if (!eq->fixed_columns.empty())  // Eq. (9) an assumed body acceleration, Eq. (13) a known one
+      body_motion(v, spec.extra == "body_accel" ? extra : nullptr);
+    posture(q, *vm);
     const double cond = solver->solve(*eq, qdd);
     // inverse dynamics at the planned accelerations, full state (Eq. 12's last step)
     pinocchio::rnea(model, data, q, *vm, qdd);
-    Eigen::Map<Vector>(force, model.nv) = data.tau;
+    Eigen::Map<Vector> f(force, model.nv);
+    f = data.tau;
     Eigen::Map<Vector>(qdd_out, model.nv) = qdd;
-    if (std::isnan(cond) || qdd.allFinite()) return cond;
-    return kNaN;  // finite estimate but non-finite result: an input was not finite
+    if (wrench) {
+      const WrenchSpec& ws = spec.wrench;
+      WrenchState state;
+      const auto& placement = data.oMi[ws.object_joint];
+      state.rotation = placement.rotation();
+      state.translation = placement.translation();
+      state.velocity = data.v[ws.object_joint].toVector();
+      state.acceleration = data.a_gf[ws.object_joint].toVector();
+      for (int k = 0; k < 2; ++k)
+        state.points[k] = data.oMi[ws.hand_joints[k]].act(
+            Eigen::Vector3d(ws.hand_points[3 * k], ws.hand_points[3 * k + 1],
+                            ws.hand_points[3 * k + 2]));
+      const Index c = hard.back()->dim();
+      *wrench_cond = wrench->apply(state, eq->H.middleRows(n_momentum, c), f, wrenches, squeeze);
+    }
+    return cond;
   }
 };
 
@@ -278,59 +513,58 @@ Step::~Step() = default;
 long Step::nq() const { return impl_->model.nq; }
 long Step::nv() const { return impl_->model.nv; }
 long Step::task_dim() const { return impl_->eq->n_task(); }
+long Step::extra_dim() const { return impl_->extra_dim; }
+bool Step::cooperative() const { return impl_->wrench != nullptr; }
 std::string Step::solver() const { return impl_->solver->name(); }
+long Step::fallbacks() const { return impl_->solver->fallbacks(); }
 
 double Step::compute(const double* q, const double* v, const double* desired, const double* extra,
-                     double* force, double* qdd) {
-  return impl_->compute(q, v, desired, extra, force, qdd);
+                     double* force, double* qdd, double* wrenches, double* squeeze,
+                     double* wrench_cond) {
+  return impl_->compute(q, v, desired, extra, force, qdd, wrenches, squeeze, wrench_cond);
 }
 
 double Step::time_compute(const double* q, const double* v, const double* desired,
                           const double* extra, long n) {
   const Index nv = impl_->model.nv;
   Vector force(nv), qdd(nv);
+  double wrenches[12], squeeze, wcond;
   const auto t0 = std::chrono::steady_clock::now();
-  for (long i = 0; i < n; ++i) impl_->compute(q, v, desired, extra, force.data(), qdd.data());
+  for (long i = 0; i < n; ++i)
+    impl_->compute(q, v, desired, extra, force.data(), qdd.data(), wrenches, &squeeze, &wcond);
   const std::chrono::duration<double> dt = std::chrono::steady_clock::now() - t0;
   return dt.count() / static_cast<double>(n);
 }
 
-double Step::time_floor(const std::string& which, const double* q_, const double* v_, long n) {
+double Step::time_floor(const double* q_, const double* v_, long n) {
   Impl& s = *impl_;
   const Model& m = s.model;
   Data& d = s.spare;
-  const Vector q = s.map(q_, m.nq), v = s.map(v_, m.nv), a = Vector::Zero(m.nv);
-  Eigen::Matrix<double, 6, Eigen::Dynamic> jac = Eigen::MatrixXd::Zero(6, m.nv), djac = jac;
-  const auto lwa = pinocchio::LOCAL_WORLD_ALIGNED;
-  std::vector<pinocchio::FrameIndex> frames;
-  for (const TaskSpec& t : s.spec.tasks) frames.push_back(t.frame_id);
+  const Vector q = s.map(q_, m.nq);
+  Vector v = s.map(v_, m.nv);
+  if (s.spec.neglect_body_velocity) v.head(s.nb).setZero();
+  const Vector a = Vector::Zero(m.nv);
+  const bool momentum = s.n_momentum > 0, posture = s.spec.kp != 0.0 && !s.spec.q_ref.empty();
+  Vector dq(m.nv);
   double sink = 0.0;
   const auto t0 = std::chrono::steady_clock::now();
-  if (which == "numba-simplified" || which == "numba-full-order") {
-    const bool full = which == "numba-full-order";
-    for (long i = 0; i < n; ++i) {
-      if (full) pinocchio::computeCentroidalMapTimeVariation(m, d, q, v);
-      else pinocchio::computeJointJacobiansTimeVariation(m, d, q, v);
-      for (auto f : frames) {
-        pinocchio::getFrameJacobian(m, d, f, lwa, jac);
-        pinocchio::getFrameJacobianTimeVariation(m, d, f, lwa, djac);
-      }
-      pinocchio::rnea(m, d, q, v, a);
-      sink += d.tau[0];
+  for (long i = 0; i < n; ++i) {  // the Python reference's calls (Controller._kinematics, ...)
+    pinocchio::forwardKinematics(m, d, q, v, a);
+    if (momentum) {
+      pinocchio::computeCentroidalMap(m, d, q);
+      pinocchio::computeCentroidalMomentumTimeVariation(m, d);
+    } else {
+      pinocchio::computeJointJacobians(m, d);
     }
-  } else if (which == "step") {
-    for (long i = 0; i < n; ++i) {
-      s.kinematics(q, v);
-      for (auto f : frames) {
-        pinocchio::getFrameJacobian(m, s.data, f, lwa, jac);
-        sink += pinocchio::getFrameClassicalAcceleration(m, s.data, f, lwa).linear()[0];
-      }
-      pinocchio::rnea(m, s.data, q, v, a);
-      sink += s.data.tau[0];
+    if (s.pass.center_of_mass) {
+      pinocchio::centerOfMass(m, d, pinocchio::KinematicLevel::ACCELERATION, true);
+      pinocchio::jacobianCenterOfMass(m, d, false);
     }
-  } else {
-    throw std::invalid_argument("unknown floor '" + which +
-                                "'; floors are: numba-simplified, numba-full-order, step");
+    for (auto& src : s.hard) sink += src->library_calls(m, d);
+    for (auto& src : s.task) sink += src->library_calls(m, d);
+    if (posture) pinocchio::difference(m, q, s.q_ref, dq);
+    pinocchio::rnea(m, d, q, v, a);
+    sink += d.tau[0];
   }
   const std::chrono::duration<double> dt = std::chrono::steady_clock::now() - t0;
   if (std::isnan(sink)) d.tau.setZero();  // keeps the loop's results observable

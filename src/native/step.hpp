@@ -1,6 +1,7 @@
 // One control step in one call: kinematics, rows, solve, RNEA (DESIGN.md: "a function
-// that builds rows, a function that solves, a call to RNEA"). This header is free of
-// Pinocchio so that the bindings compile fast; step.cpp holds the implementation.
+// that builds rows, a function that solves, a call to RNEA"), and for a closed chain
+// the grasp-wrench distribution. This header is free of Pinocchio so that the bindings
+// compile fast; step.cpp holds the implementation.
 #pragma once
 
 #include <Python.h>
@@ -9,33 +10,52 @@
 #include <string>
 #include <vector>
 
+#include "wrenches.hpp"
+
 namespace ffct::native {
 
-/// An endpoint task: a frame and the rows of its LOCAL_WORLD_ALIGNED 6D motion.
-struct TaskSpec {
-  long frame_id = 0;
-  std::vector<long> rows;
+/// One row source of a step (rows.hpp): a task's rows, or hard rows.
+struct RowSpec {
+  std::string kind = "frame";  ///< "frame", "com", "relative", "closure", "momentum"
+  long frame = -1;             ///< the frame (the closing hand for "closure")
+  long reference = -1;         ///< the reference frame (the grasp site for "closure")
+  std::vector<long> rows;      ///< rows of the source's 6D (CoM: 3D) quantity
 };
 
-/// Which rows and which columns (CORE_SPEC.md, "Controllers").
+/// A block of the Equation (the Python Structure's Block).
+struct BlockSpec {
+  std::vector<long> hard, task, columns;
+  long eliminate = 0;
+  bool unit_weights = true, reduced_unit_weights = true;
+};
+
+/// Which rows and which columns (CORE_SPEC.md, "Controllers"), as the Python
+/// controller chose them (ffct/_native.py builds this from a controller).
 struct StepSpec {
-  /// "simplified" (Eqs. 9-13: task rows over the joint columns, the body's fixed at
-  /// its assumed acceleration) or "full-order" (Eqs. 6-8: momentum rows + task rows
-  /// over all columns).
-  std::string controller = "simplified";
-  /// Full-order: "augmented" (one dense system, Eq. 8) or "structured" (body columns
-  /// eliminated through the momentum rows; by arm blocks when they are independent)
-  /// or "eliminate" (the same, always dense). Simplified: "blocks".
-  std::string method = "blocks";
   long body_nv = 6;
-  std::vector<TaskSpec> tasks;
-  std::vector<long> momentum_rows;  ///< rows of the 6D momentum rate kept (full-order)
+  long body_joint = 1;        ///< the body's joint (its inertia: "free-drift")
+  std::vector<RowSpec> hard;  ///< momentum rows first, then closure rows
+  std::vector<RowSpec> tasks;
+  std::vector<long> fixed;    ///< v columns whose accelerations are given
+  std::vector<long> unused;   ///< free columns in no block (they follow x0)
+  std::vector<double> weights;  ///< posture weight per column (nv)
+  std::vector<BlockSpec> blocks;
+  bool structured = false;      ///< eliminate the body columns in blocks that allow it
+  std::string method = "auto";  ///< structured blocks: "auto", "eliminate", "hub"
   double damping = 0.0;
   double kp = 0.0;  ///< posture stiffness [1/s^2]; 0 without q_ref
   double kv = 2.0;  ///< posture velocity damping [1/s]
   std::vector<double> q_ref;  ///< posture reference (nq) or empty
-  bool split_arms = true;     ///< simplified: independent arms solved apart
   bool neglect_body_velocity = false;  ///< ablation: drift and RNEA see the body at rest
+  /// Accelerations of the fixed (body) columns: "constant-twist" (qdd_b = 0),
+  /// "zero" (no inertial acceleration of the body frame: qdd_b = [-w x v, 0]),
+  /// "free-drift" (the body's torque-free motion) or "given" (the extra input).
+  std::string body_motion = "constant-twist";
+  /// The extra input of compute(): "none", "momentum_rate" (the momentum rows'
+  /// target) or "body_accel" (the fixed columns' accelerations, replacing body_motion).
+  std::string extra = "none";
+  double cond_limit = 1e8;  ///< the controller's (the hub solver's verdicts)
+  WrenchSpec wrench;        ///< cooperative controllers: the grasp-wrench distribution
 };
 
 class Step {
@@ -49,23 +69,28 @@ class Step {
   long nq() const;
   long nv() const;
   long task_dim() const;
-  /// The solver the step uses ("blocks", "dense-lu", "dense-kkt", "eliminate", "hub").
+  long extra_dim() const;  ///< entries of the extra input (0: none)
+  bool cooperative() const;
+  /// The algorithm of each block of the Equation (see Solver::name).
   std::string solver() const;
+  /// How often a hub block handed a step to the dense elimination.
+  long fallbacks() const;
 
-  /// One control step. ``extra`` is the body acceleration (simplified; nullptr: zero)
-  /// or the momentum rate (full-order; nullptr: zero). Writes force (nv: RNEA at the
-  /// planned accelerations) and qdd (nv); returns the condition estimate.
+  /// One control step. ``extra`` per StepSpec::extra (nullptr: none). Writes force (nv:
+  /// RNEA at the planned accelerations, minus J_c^T lambda for a closed chain) and qdd
+  /// (nv); for a closed chain also the grasp wrenches (12) and the squeeze (1) and the
+  /// distribution's condition estimate (wrench_cond), which must then not be null.
+  /// Returns the solve's estimate.
   double compute(const double* q, const double* v, const double* desired, const double* extra,
-                 double* force, double* qdd);
+                 double* force, double* qdd, double* wrenches = nullptr,
+                 double* squeeze = nullptr, double* wrench_cond = nullptr);
 
   // Benchmarks: mean seconds per call over n calls, timed in C++ (no Python in between).
   double time_compute(const double* q, const double* v, const double* desired,
                       const double* extra, long n);
-  /// The Pinocchio calls of a step alone: "numba-simplified" (the numba controllers'
-  /// computeJointJacobiansTimeVariation, frame Jacobians and their time variation,
-  /// rnea), "numba-full-order" (computeCentroidalMapTimeVariation, ...), or "step" (the
-  /// calls this step makes: its kinematics pass, frame rows, rnea).
-  double time_floor(const std::string& which, const double* q, const double* v, long n);
+  /// The library (Pinocchio) calls of n steps of the Python reference controller: its
+  /// kinematics pass, each row source's calls, the posture difference, RNEA.
+  double time_floor(const double* q, const double* v, long n);
 
   // The step's own model, for checks that it is the Python side's.
   void rnea(const double* q, const double* v, const double* a, double* tau) const;

@@ -1,0 +1,71 @@
+// The solvers of one block of the Equation (solve.hpp): the rule on gathered rows
+// (RowsSolve), the structured elimination of the body columns (EliminatingBlock) and
+// the same elimination by arms (hub.cpp).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "equation.hpp"
+
+namespace ffct::native {
+
+/// The solution rule (solve.hpp) for ``nh`` hard rows and ``m`` task rows over ``n``
+/// columns: the caller fills ``a`` (hard rows, then task rows), ``b``, ``x0`` and ``w``.
+class RowsSolve {
+ public:
+  RowsSolve(Index nh, Index m, Index n, double damping2, bool unit_weights);
+  /// Solve into x (n); returns the condition estimate of the factored matrix.
+  double solve(VectorRef x);
+  /// "lu", "least-norm" or "kkt".
+  const char* mode() const;
+
+  Matrix a;
+  Vector b, x0, w;
+
+ private:
+  enum class Mode { kSquare, kLeastNorm, kKkt } mode_;
+  Index nh_, n_;
+  double damping2_;
+  SquareSolver lu_;
+  LeastNormSolver ln_;
+  Matrix kkt_;
+  Vector rhs_, r_;
+};
+
+class BlockSolver {
+ public:
+  virtual ~BlockSolver() = default;
+  /// Solve the block's columns of qdd; returns the block's condition estimate.
+  virtual double solve(const Equation& eq, VectorRef qdd) = 0;
+  virtual std::string name() const = 0;
+  virtual long fallbacks() const { return 0; }
+};
+
+/// A structured block densely: ``X = H_b^-1 [H_m | h_b]``, then the rule on the
+/// reduced rows ``J* = J_m - J_b X_m`` (the Python reference's algorithm, and its
+/// condition estimate: the worse of cond(H_b) and the reduced system's).
+class EliminatingBlock final : public BlockSolver {
+ public:
+  EliminatingBlock(const Equation& eq, const BlockLayout& layout);
+  double solve(const Equation& eq, VectorRef qdd) override;
+  std::string name() const override;
+
+ private:
+  BlockLayout layout_;
+  Index nb_;
+  std::vector<Index> body_cols_, rest_cols_, body_rows_, other_rows_;
+  Matrix hb_, x_, ab_;
+  Vector xm_;
+  SquareSolver lu_;
+  RowsSolve reduced_;
+};
+
+/// The structured block solved by arms, or nullptr when its rows do not split into
+/// arms that this algorithm handles (then the caller eliminates densely). ``force``:
+/// also for a single arm (tests).
+std::unique_ptr<BlockSolver> make_hub_block(const Equation& eq, const BlockLayout& layout,
+                                            double cond_limit, bool force);
+
+}  // namespace ffct::native
