@@ -67,7 +67,10 @@ print(numpy.get_include())
   target_include_directories(_native_ext PRIVATE src/native "${_numpy_include}")
   target_link_libraries(_native_ext PRIVATE pinocchio::pinocchio_default
                         Boost::python)
-  target_compile_definitions(_native_ext PRIVATE FFCT_PINOCCHIO_VERSION="${_pin_version}")
+  # small products (a 6 x 7 arm block, a 12 x 14 generalized Jacobian) coefficient-wise, not
+  # through the packing GEMM kernel, which costs more than the arithmetic at these sizes
+  target_compile_definitions(_native_ext PRIVATE FFCT_PINOCCHIO_VERSION="${_pin_version}"
+                             EIGEN_GEMM_TO_COEFFBASED_THRESHOLD=64)
   # At run time libpinocchio and libboost_python are those of the installed cmeel prefix,
   # a sibling of the ffct package in site-packages (wheel and editable installs alike).
   set_target_properties(_native_ext PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")

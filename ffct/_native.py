@@ -54,7 +54,8 @@ BACKENDS = ("auto", "native", "python")
 #: "free-drift" (the body's torque-free motion, ``(S^T I S) qdd_b = -S^T (v x* I v)``
 #: with ``I`` its spatial inertia about the body frame origin).
 BODY_MOTIONS = ("constant-twist", "zero", "free-drift")
-#: Methods of structured blocks: by arms when they split ("auto"), or either forced.
+#: Methods of structured blocks: "auto" (by arms when they split into independent arms
+#: and have more than 18 task rows, else dense), or either one forced.
 METHODS = ("auto", "eliminate", "hub")
 #: Methods whose override (in a class outside ffct) keeps a controller on Python.
 _HOOKS = ("compute", "equation", "solve", "solver", "_kinematics", "_momentum", "_fixed",

@@ -192,8 +192,8 @@ def test_row_sources(name, tasks):
 
 
 def test_the_scaling_family_by_arms():
-    """Three arms: the structured step solves by arms (the hub) and stays the reference."""
-    robot = ffct.load(family_name(3))
+    """Four arms: the structured step solves by arms (the hub) and stays the reference."""
+    robot = ffct.load(family_name(4))
     for kind in ("position", "pose"):
         for make in (FREE["full-structured"], FREE["simplified"]):
             ref, nat = both(make, robot, endpoint_tasks(robot, kind))

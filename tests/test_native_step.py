@@ -49,13 +49,14 @@ def test_solver_names():
              (FullOrderController(planar, endpoint_tasks(planar)), "lu"),
              (FullOrderController(dual, endpoint_tasks(dual, "pose")), "kkt"),
              (FullOrderController(dual, endpoint_tasks(dual), thrusters=True), "least-norm"),
-             (structured(planar, "xy"), "hub/lu"),
-             (structured(dual, "pose"), "hub/least-norm"),
+             (structured(planar, "xy"), "eliminate/lu"),
+             (structured(dual, "pose"), "eliminate/least-norm"),
+             (structured(ffct.load(family_name(4)), "pose"), "hub/least-norm"),
              (structured(sc7, "pose"), "eliminate/least-norm")]
     for controller, name in cases:
         assert _native.step_for(controller).solver == name
-    assert _native.step_for(structured(dual, "pose"), method="eliminate").solver == \
-        "eliminate/least-norm"
+    assert _native.step_for(structured(dual, "pose"), method="hub").solver == "hub/least-norm"
+    assert _native.step_for(structured(planar, "xy"), method="hub").solver == "hub/lu"
     assert _native.step_for(structured(sc7, "pose"), method="hub").solver == "hub/least-norm"
 
 
@@ -77,22 +78,53 @@ def test_hub_equals_dense_elimination_and_bounds_its_estimate(name, kind, dampin
         f2, qdd2, cond_dense = dense.compute(q, v, a)
         assert np.abs(f1 - f2).max() <= RTOL * np.abs(f2).max()
         reference = ref.solve(ref.equation(q, v, a)).cond
-        assert cond_hub >= reference * (1.0 - 1e-9)  # a bound: it proves the verdict
-        assert abs(cond_dense - reference) <= 0.5 * reference  # the same quantity
+        for cond in (cond_hub, cond_dense):  # bounds below the limit: they prove the verdict
+            assert reference * (1.0 - 1e-9) <= cond <= ref.cond_limit
     assert hub.fallbacks == 0 and hub.solver.startswith("hub")
+
+
+LIMIT_CASES = [("simplified", SimplifiedController, {}),
+               ("augmented (LU)", FullOrderController, {}),
+               ("augmented (KKT)", FullOrderController, {"kind": "pose"}),
+               ("structured", FullOrderController, {"method": "structured"}),
+               ("structured by arms", FullOrderController,
+                {"method": "structured", "kind": "pose", "robot": family_name(3)}),
+               ("thrusters", FullOrderController, {"thrusters": True, "kind": "pose"})]
+
+
+@pytest.mark.parametrize(("label", "cls", "options"), LIMIT_CASES, ids=[c[0] for c in LIMIT_CASES])
+def test_verdicts_at_the_limit_are_the_references(label, cls, options):
+    """Near the limit the estimate decides (not a bound): the reference's verdict and value."""
+    options = dict(options)
+    robot = ffct.load(options.pop("robot", "spacecraft-dual-7dof"))
+    tasks = endpoint_tasks(robot, options.pop("kind", "position"))
+    for q, v, rng in states(robot, seed=12, count=3):
+        a = rng.standard_normal(robot.nv and len(tasks) * (6 if tasks[0].kind == "pose" else 3))
+        ref = cls(robot, tasks, backend="python", **options)
+        cond = ref.solve(ref.equation(q, v, a)).cond
+        for limit, fails in ((cond / 1.5, True), (cond * 1.5, False)):
+            nat = cls(robot, tasks, cond_limit=limit, **options)
+            assert nat.backend == "native"
+            if fails:
+                with pytest.raises(ffct.SingularConfigurationError) as info:
+                    nat.compute(q, v, a)
+                assert cond / 3.0 <= info.value.condition_number <= 3.0 * cond
+            else:
+                nat.compute(q, v, a)
 
 
 def test_hub_hands_doubtful_steps_to_the_dense_elimination():
     """When its bound does not prove the verdict, the reference's own estimate decides."""
-    robot = ROBOTS["spacecraft-dual-7dof"]
+    robot = ffct.load(family_name(4))  # 24 task rows: the hub by default
+    tasks = endpoint_tasks(robot, "pose")
     for q, v, rng in states(robot, seed=4, count=2):
-        a = rng.standard_normal(12)
-        ref = structured(robot, "pose", cond_limit=1e3)
+        a = rng.standard_normal(24)
+        ref = structured(robot, "pose")
         limit = 1.5 * ref.solve(ref.equation(q, v, a)).cond  # the reference passes
         ref = structured(robot, "pose", cond_limit=limit)
-        nat = FullOrderController(robot, endpoint_tasks(robot, "pose"), method="structured",
-                                  cond_limit=limit)
+        nat = FullOrderController(robot, tasks, method="structured", cond_limit=limit)
         step = _native.step_for(ref)
+        assert step.solver == "hub/least-norm"
         f, _, cond = step.compute(q, v, a)
         assert step.fallbacks == 1 and cond <= limit
         np.testing.assert_allclose(nat.compute(q, v, a).generalized_force,

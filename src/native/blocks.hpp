@@ -13,9 +13,10 @@ namespace ffct::native {
 
 /// The solution rule (solve.hpp) for ``nh`` hard rows and ``m`` task rows over ``n``
 /// columns: the caller fills ``a`` (hard rows, then task rows), ``b``, ``x0`` and ``w``.
+/// ``limit``: the condition limit the estimate is compared with (linalg.hpp).
 class RowsSolve {
  public:
-  RowsSolve(Index nh, Index m, Index n, double damping2, bool unit_weights);
+  RowsSolve(Index nh, Index m, Index n, double damping2, bool unit_weights, double limit);
   /// Solve into x (n); returns the condition estimate of the factored matrix.
   double solve(VectorRef x);
   /// "lu", "least-norm" or "kkt".
@@ -27,7 +28,7 @@ class RowsSolve {
  private:
   enum class Mode { kSquare, kLeastNorm, kKkt } mode_;
   Index nh_, n_;
-  double damping2_;
+  double damping2_, limit_;
   SquareSolver lu_;
   LeastNormSolver ln_;
   Matrix kkt_;
@@ -48,13 +49,14 @@ class BlockSolver {
 /// condition estimate: the worse of cond(H_b) and the reduced system's).
 class EliminatingBlock final : public BlockSolver {
  public:
-  EliminatingBlock(const Equation& eq, const BlockLayout& layout);
+  EliminatingBlock(const Equation& eq, const BlockLayout& layout, double limit);
   double solve(const Equation& eq, VectorRef qdd) override;
   std::string name() const override;
 
  private:
   BlockLayout layout_;
   Index nb_;
+  double limit_;
   std::vector<Index> body_cols_, rest_cols_, body_rows_, other_rows_;
   Matrix hb_, x_, ab_;
   Vector xm_;
@@ -64,7 +66,8 @@ class EliminatingBlock final : public BlockSolver {
 
 /// The structured block solved by arms, or nullptr when its rows do not split into
 /// arms that this algorithm handles (then the caller eliminates densely). ``force``:
-/// also for a single arm (tests).
+/// also for a single arm (tests). ``limit``: the controller's condition limit, +inf
+/// with damping (then only a singular or non-finite step fails).
 std::unique_ptr<BlockSolver> make_hub_block(const Equation& eq, const BlockLayout& layout,
                                             double cond_limit, bool force);
 

@@ -44,7 +44,7 @@ class HubBlock final : public BlockSolver {
   HubBlock(const Equation& eq, const BlockLayout& layout, std::vector<Block> arms,
            std::vector<Index> unused, double cond_limit)
       : layout_(layout), blocks_(std::move(arms)), unused_(std::move(unused)),
-        cond_limit_(cond_limit), damping2_(eq.damping2), fallback_(eq, layout) {
+        cond_limit_(cond_limit), damping2_(eq.damping2), fallback_(eq, layout, cond_limit) {
     const Index nb = layout.eliminate;
     body_.assign(layout.columns.begin(), layout.columns.begin() + nb);
     rest_.assign(layout.columns.begin() + nb, layout.columns.end());
@@ -62,14 +62,14 @@ class HubBlock final : public BlockSolver {
     s_ = Matrix(size, size);
     rhs_ = Vector(size);
     lu_b_ = SquareSolver(nb);
-    lu_ = SquareSolver(size, size);  // exact inverse norms: the bound needs |S^-1|
+    lu_ = SquareSolver(size);
     colsum_ = Vector(nb);
   }
 
   double solve(const Equation& eq, VectorRef qdd) override {
     const Index nb = body_.size();
     gather(eq.H, hard_, body_, hb_);
-    const double cond_b = lu_b_.factor(hb_);
+    const double cond_b = lu_b_.factor(hb_, cond_limit_);
     s_.setZero();
     s_.topLeftCorner(nb, nb) = hb_;
     for (Index i = 0; i < nb; ++i) rhs_[i] = eq.h[hard_[i]];
@@ -85,8 +85,10 @@ class HubBlock final : public BlockSolver {
       for (size_t j = 0; j < unused_.size(); ++j) xu_[j] = eq.x0[unused_[j]];
       rhs_.head(nb).noalias() -= hu_ * xu_;
     }
-    lu_.factor(s_);
-    const double bound = this->bound(eq);
+    lu_.factor(s_);  // only its inverse norms (upper bounds) enter the verdict
+    double bound = this->bound(eq);
+    if (!(bound <= cond_limit_) && lu_.exact_inverse_norms())  // a second, tighter try
+      bound = this->bound(eq);
     if (!(bound <= cond_limit_)) {  // not proven regular: the reference's own estimate
       ++fallbacks_;
       return fallback_.solve(eq, qdd);
@@ -142,7 +144,7 @@ class HubBlock final : public BlockSolver {
     auto top_left = s_.topLeftCorner(nb, nb);
     auto top = rhs_.head(nb);
     if (arm.square) {  // x_k = a - P x_b with a = D^-1 t, P = D^-1 E
-      const double cond = arm.lu.factor(arm.d);
+      const double cond = arm.lu.factor(arm.d);  // bounds: see bound()
       arm.lu.solve_in_place(arm.e);
       arm.lu.solve_in_place(arm.r);
       top_left.noalias() -= arm.hk * arm.e;
@@ -181,12 +183,13 @@ class HubBlock final : public BlockSolver {
   /// J*^-1 = D^-1 + P S^-1 H_m D^-1 (P = D^-1 E; S the hub system) or, for the Gram
   /// matrix, G^-1 = B^-1 - V M^-1 V'^T (B the arms' Gram matrices, V and V' their
   /// inverses applied to [E, F], M the hub system): norms of products bounded by
-  /// products of norms. +inf when a norm is only estimated (never proven).
+  /// products of norms (every factor's inverse norms are upper bounds here: the factors
+  /// are given no limit). +inf when a norm is only estimated (never proven).
   double bound(const Equation& eq) const {
     const Index nb = body_.size();
     const InverseNorms& hb_inv = lu_b_.inverse_norms();
     const InverseNorms& s_inv = lu_.inverse_norms();
-    if (!hb_inv.exact || !s_inv.exact) return kInf;
+    if (!hb_inv.upper || !s_inv.upper) return kInf;
     double hm1 = 0.0, hminf = 0.0, e1 = 0.0, einf = 0.0, d1 = 0.0, dinf = 0.0;
     for (Index j : rest_) {  // |H_m|_1 over all joint columns of the block
       double sum = 0.0;
@@ -215,7 +218,7 @@ class HubBlock final : public BlockSolver {
       colsum_.setZero();
       for (const Arm& arm : arms_) {
         const InverseNorms& inv = arm.lu.inverse_norms();
-        if (!inv.exact) return kInf;
+        if (!inv.upper) return kInf;
         dinv1 = std::max(dinv1, inv.one);
         hd = std::max(hd, arm.h1 * inv.one);
         colsum_ += arm.e.cwiseAbs().colwise().sum().transpose();  // e holds P = D^-1 E
@@ -230,11 +233,11 @@ class HubBlock final : public BlockSolver {
       double ginv;
       if (arm.square) {  // G^-1 = D^-T D^-1
         const InverseNorms& inv = arm.lu.inverse_norms();
-        if (!inv.exact) return kInf;
+        if (!inv.upper) return kInf;
         ginv = inv.inf * inv.one;
       } else {
         const InverseNorms& inv = arm.ln.gram().inverse_norms();
-        if (!inv.exact) return kInf;
+        if (!inv.upper) return kInf;
         ginv = inv.one;
       }
       const double u1 = std::max(arm.e1, arm.d1 * arm.hinf);  // |[E, F]|_1, F = D H_k^T
@@ -301,7 +304,9 @@ std::unique_ptr<BlockSolver> make_hub_block(const Equation& eq, const BlockLayou
   std::vector<Block> arms = decompose(groups, rest, &unused);
   for (const Block& b : arms)
     if (b.rows.size() > b.columns.size() || b.columns.empty()) return nullptr;
-  if (!force && arms.size() < 2) return nullptr;
+  // below about this many task rows the dense elimination costs less (benchmarks/bench_native.py)
+  constexpr size_t kDenseRowsMax = 18;
+  if (!force && (arms.size() < 2 || rows.size() <= kDenseRowsMax)) return nullptr;
   return std::make_unique<HubBlock>(eq, layout, std::move(arms), std::move(unused), cond_limit);
 }
 

@@ -88,8 +88,10 @@ void gather(const Matrix& src, const std::vector<Index>& rows, const std::vector
 
 // ---------------------------------------------------------------- the rule on gathered rows
 
-RowsSolve::RowsSolve(Index nh, Index m, Index n, double damping2, bool unit_weights)
-    : a(nh + m, n), b(nh + m), x0(n), w(n), nh_(nh), n_(n), damping2_(damping2) {
+RowsSolve::RowsSolve(Index nh, Index m, Index n, double damping2, bool unit_weights,
+                     double limit)
+    : a(nh + m, n), b(nh + m), x0(n), w(n), nh_(nh), n_(n), damping2_(damping2),
+      limit_(limit) {
   if (nh + m > n)
     throw std::invalid_argument("over-determined block (" + std::to_string(nh + m) +
                                 " rows, " + std::to_string(n) + " columns)");
@@ -118,14 +120,14 @@ double RowsSolve::solve(VectorRef x) {
   double cond;
   switch (mode_) {
     case Mode::kSquare:
-      cond = lu_.factor(a);
+      cond = lu_.factor(a, limit_);
       x = b;
       lu_.solve_in_place(x);
       break;
     case Mode::kLeastNorm:
       r_ = b;
       r_.noalias() -= a * x0;
-      cond = ln_.factor(a, damping2_);
+      cond = ln_.factor(a, damping2_, limit_);
       ln_.solve(a, r_, x);
       x += x0;
       break;
@@ -136,7 +138,7 @@ double RowsSolve::solve(VectorRef x) {
       kkt_.topRightCorner(n_, rows) = a.transpose();
       rhs_.head(n_) = w.cwiseProduct(x0);
       rhs_.tail(rows) = b;
-      cond = lu_.factor(kkt_);
+      cond = lu_.factor(kkt_, limit_);
       lu_.solve_in_place(rhs_);
       x = rhs_.head(n_);
     }
@@ -150,9 +152,9 @@ namespace {
 /// One block by the rule: its hard rows and task rows over its columns, densely.
 class DenseBlock final : public BlockSolver {
  public:
-  DenseBlock(const Equation& eq, const BlockLayout& layout)
+  DenseBlock(const Equation& eq, const BlockLayout& layout, double limit)
       : layout_(layout), rs_(layout.hard.size(), layout.task.size(), layout.columns.size(),
-                             eq.damping2, layout.unit_weights),
+                             eq.damping2, layout.unit_weights, limit),
         x_(layout.columns.size()) {
     for (size_t j = 0; j < layout.columns.size(); ++j) rs_.w[j] = eq.weight[layout.columns[j]];
   }
@@ -182,11 +184,12 @@ class DenseBlock final : public BlockSolver {
 
 // ---------------------------------------------------------------- body elimination
 
-EliminatingBlock::EliminatingBlock(const Equation& eq, const BlockLayout& layout)
-    : layout_(layout), nb_(layout.eliminate),
+EliminatingBlock::EliminatingBlock(const Equation& eq, const BlockLayout& layout,
+                                   double limit)
+    : layout_(layout), nb_(layout.eliminate), limit_(limit),
       reduced_(layout.hard.size() - layout.eliminate, layout.task.size(),
                layout.columns.size() - layout.eliminate, eq.damping2,
-               layout.reduced_unit_weights) {
+               layout.reduced_unit_weights, limit) {
   const Index n = layout.columns.size(), nh = layout.hard.size(), m = layout.task.size();
   if (nb_ <= 0 || nb_ > nh) throw std::invalid_argument("eliminating solver: no body block");
   body_cols_.assign(layout.columns.begin(), layout.columns.begin() + nb_);
@@ -207,7 +210,7 @@ double EliminatingBlock::solve(const Equation& eq, VectorRef qdd) {
   gather(eq.H, body_rows_, body_cols_, hb_);
   gather(eq.H, body_rows_, rest_cols_, x_.leftCols(nr));
   for (Index i = 0; i < nb_; ++i) x_(i, nr) = eq.h[body_rows_[i]];
-  const double cond_b = lu_.factor(hb_);
+  const double cond_b = lu_.factor(hb_, limit_);
   lu_.solve_in_place(x_);
   // the generalized Jacobian J* = J_m - J_b X_m (and the other hard rows alike),
   // t* = t - J_b X_h
@@ -282,6 +285,8 @@ std::unique_ptr<Solver> make_solver(const Equation& eq, const std::vector<BlockL
   if (method != "auto" && method != "eliminate" && method != "hub")
     throw std::invalid_argument("unknown structured method '" + method +
                                 "'; methods are: auto, eliminate, hub");
+  // with damping the reference accepts any finite estimate (Controller._condition_failed)
+  const double limit = eq.damping2 > 0.0 ? kInf : cond_limit;
   std::vector<std::unique_ptr<BlockSolver>> out;
   for (const BlockLayout& layout : blocks) {
     for (Index r : layout.hard)
@@ -292,10 +297,10 @@ std::unique_ptr<Solver> make_solver(const Equation& eq, const std::vector<BlockL
       if (c < 0 || c >= eq.nv) throw std::invalid_argument("block column out of range");
     if (structured && layout.eliminate > 0) {
       std::unique_ptr<BlockSolver> hub;
-      if (method != "eliminate") hub = make_hub_block(eq, layout, cond_limit, method == "hub");
-      out.push_back(hub ? std::move(hub) : std::make_unique<EliminatingBlock>(eq, layout));
+      if (method != "eliminate") hub = make_hub_block(eq, layout, limit, method == "hub");
+      out.push_back(hub ? std::move(hub) : std::make_unique<EliminatingBlock>(eq, layout, limit));
     } else {
-      out.push_back(std::make_unique<DenseBlock>(eq, layout));
+      out.push_back(std::make_unique<DenseBlock>(eq, layout, limit));
     }
   }
   return std::make_unique<StepSolver>(std::move(out), unused);

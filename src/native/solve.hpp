@@ -38,7 +38,8 @@ class Solver {
 };
 
 /// How structured blocks are solved: "auto" (by arms when the block's task rows split
-/// into independent arms, "hub", else densely, "eliminate"), or either one forced.
+/// into independent arms and are more than 18, "hub", else densely, "eliminate"), or
+/// either one forced.
 /// ``cond_limit`` is the controller's: the hub solver certifies its verdict against it
 /// and hands a doubtful step to the dense elimination, whose estimate is the reference's.
 std::unique_ptr<Solver> make_solver(const Equation& eq, const std::vector<BlockLayout>& blocks,

@@ -322,7 +322,7 @@ struct Step::Impl {
     if (s.wrench.enabled) {
       if (hard.size() < 1 + (n_momentum ? 1 : 0))
         throw std::invalid_argument("a wrench distribution needs closure rows");
-      wrench = std::make_unique<WrenchDistribution>(s.wrench, model.nv);
+      wrench = std::make_unique<WrenchDistribution>(s.wrench, model.nv, s.cond_limit);
       for (long j : s.wrench.hand_joints)
         if (j < 0 || j >= static_cast<long>(model.njoints))
           throw std::invalid_argument("wrench distribution: bad hand joint");
@@ -356,10 +356,10 @@ struct Step::Impl {
     pinocchio::forwardKinematics(model, data, q_, v_, zero);
     pinocchio::computeJointJacobians(model, data);
     if (pass.centroidal) {
-      pinocchio::computeCentroidalMomentumTimeVariation(model, data);  // dhg at qdd = 0
       if (model.nvExtended == model.nv) {
-        centroidal_map();
+        momentum();
       } else {  // mimic joints: data.J has extra columns; let Pinocchio map them
+        pinocchio::computeCentroidalMomentumTimeVariation(model, data);
         pinocchio::computeCentroidalMap(model, data, q_);
       }
     }
@@ -369,25 +369,37 @@ struct Step::Impl {
     }
   }
 
-  /// A_g (Eq. 6's momentum rows) from the placements and joint Jacobians already in
-  /// data: each subtree's composite inertia (world frame) acting on its joint's
-  /// columns, then moved to the centre of mass. pinocchio::computeCentroidalMap
-  /// computes the same after a kinematics pass of its own, which this one reuses.
-  void centroidal_map() {
+  /// The momentum rows from the placements, velocities, accelerations at qdd = 0 and
+  /// joint Jacobians already in data, in one pass over the joints: A_g (Eq. 6), each
+  /// subtree's composite inertia (world frame) acting on its joint's columns, and its
+  /// drift A_g-dot v, the sum of the bodies' momentum rates at qdd = 0; both moved to
+  /// the centre of mass. Pinocchio's computeCentroidalMap and
+  /// computeCentroidalMomentumTimeVariation compute the same with a kinematics pass and
+  /// a backward pass of their own.
+  void momentum() {
+    pinocchio::Force rate = pinocchio::Force::Zero();  // world axes, about the origin
     data.oYcrb[0].setZero();
-    for (pinocchio::JointIndex i = 1; i < static_cast<pinocchio::JointIndex>(model.njoints); ++i)
-      data.oYcrb[i] = data.oMi[i].act(model.inertias[i]);
+    for (pinocchio::JointIndex i = 1; i < static_cast<pinocchio::JointIndex>(model.njoints); ++i) {
+      const auto& inertia = model.inertias[i];
+      const pinocchio::Force h = inertia * data.v[i];
+      rate += data.oMi[i].act(inertia * data.a[i] + data.v[i].cross(h));
+      data.oYcrb[i] = data.oMi[i].act(inertia);
+    }
     for (pinocchio::JointIndex i = model.njoints - 1; i > 0; --i) {
-      const Index first = model.idx_vs[i], count = model.nvs[i];
-      data.Ag.middleCols(first, count).noalias() =
-          data.oYcrb[i].matrix() * data.J.middleCols(first, count);
-      data.oYcrb[model.parents[i]] += data.oYcrb[i];
+      const auto& composite = data.oYcrb[i];
+      for (int k = 0; k < model.nvs[i]; ++k) {
+        const Index c = model.idx_vs[i] + k;
+        data.Ag.col(c) = (composite * pinocchio::Motion(data.J.col(c))).toVector();
+      }
+      data.oYcrb[model.parents[i]] += composite;
     }
     const Eigen::Vector3d com = data.oYcrb[0].lever();
     for (Index c = 0; c < model.nv; ++c) {
       const Eigen::Vector3d linear = data.Ag.col(c).head<3>();
       data.Ag.col(c).tail<3>() += linear.cross(com);
     }
+    data.dhg = rate;
+    data.dhg.angular() += rate.linear().cross(com);
   }
 
   /// Rows of every source into the Equation: hard h = target - drift, task t = a_des - drift.

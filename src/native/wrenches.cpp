@@ -17,7 +17,8 @@ Vector6 moved(const Vector6& w, const Vector3& from, const Vector3& to) {
 
 }  // namespace
 
-WrenchDistribution::WrenchDistribution(const WrenchSpec& spec, Index nv) : spec_(spec) {
+WrenchDistribution::WrenchDistribution(const WrenchSpec& spec, Index nv, double limit)
+    : spec_(spec), limit_(limit) {
   if (spec.inertia.size() != 36 || spec.origin.size() != 3 || spec.hand_joints.size() != 2 ||
       spec.hand_points.size() != 6)
     throw std::invalid_argument("wrench distribution: malformed specification");
@@ -99,7 +100,7 @@ double WrenchDistribution::apply(const WrenchState& s, const ConstMatrixRef& jc,
     kkt_(k, n - 1) = e;
   }
   rhs_[n - 1] = spec_.squeeze - sign * 0.5 * u.dot(w_obj.head<3>());
-  const double cond = lu_.factor(kkt_);
+  const double cond = lu_.factor(kkt_, limit_);
   lu_.solve_in_place(rhs_);
   lam_ = rhs_.head(c);
   force.noalias() -= jc.transpose() * lam_;

@@ -46,7 +46,8 @@ struct WrenchState {
 
 class WrenchDistribution {
  public:
-  WrenchDistribution(const WrenchSpec& spec, Index nv);
+  /// ``limit``: the controller's condition limit (the KKT matrix's verdict).
+  WrenchDistribution(const WrenchSpec& spec, Index nv, double limit);
   /// Subtract ``J_c^T lambda`` from ``force``; writes the grasp wrenches (2 x 6,
   /// row-major) and the squeeze; returns the KKT matrix's condition estimate.
   double apply(const WrenchState& state, const ConstMatrixRef& closure, VectorRef force,
@@ -60,6 +61,7 @@ class WrenchDistribution {
   Matrix a_, kkt_;
   Vector b_, rhs_, lam_;
   SquareSolver lu_;
+  double limit_;
 };
 
 }  // namespace ffct::native
