@@ -147,7 +147,8 @@ def test_a_10_hz_loop_is_warned_about_and_stopped_when_it_diverges(robot, contro
     assert "raise the control rate" in str(err)
     log = err.log  # the run up to the divergence, for plots
     assert log.t[-1] == pytest.approx(err.time)
-    assert np.nanmax(np.linalg.norm(log.position_error[-1], axis=1)) >= err.value
+    # (the watch sums on plain floats, numpy's norm otherwise: equal to round-off)
+    assert np.nanmax(np.linalg.norm(log.position_error[-1], axis=1)) >= err.value * (1 - 1e-12)
 
 
 def test_the_cli_exits_with_an_error_on_a_diverging_run(tmp_path, capsys):

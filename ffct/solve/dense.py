@@ -22,19 +22,28 @@ for Cholesky, not positive definite) matrix, ``nan`` when the matrix is not fini
 
 from __future__ import annotations
 
+import functools
 import math
+from types import ModuleType
 
 import numpy as np
-from scipy.linalg import lapack
 
 from ffct.errors import ConfigurationError, SingularConfigurationError
 
 #: Default largest accepted (1-norm) condition number of a solved matrix.
 COND_LIMIT = 1e8
 
-_getrf, _getrs, _getri, _gecon = lapack.dgetrf, lapack.dgetrs, lapack.dgetri, lapack.dgecon
-_potrf, _potrs, _pocon = lapack.dpotrf, lapack.dpotrs, lapack.dpocon
-_lange = lapack.dlange
+
+@functools.cache
+def _lapack() -> ModuleType:
+    """The LAPACK wrappers of scipy, imported on first use.
+
+    scipy costs ~0.2 s to import, which a process whose controllers run on the compiled
+    step (:mod:`ffct._native`) never pays.
+    """
+    from scipy.linalg import lapack
+
+    return lapack
 
 
 def condition_number(matrix: np.ndarray, factor: np.ndarray,
@@ -48,11 +57,12 @@ def condition_number(matrix: np.ndarray, factor: np.ndarray,
     The one place ffct turns a factorization into a condition number (every solve of
     :mod:`ffct.solve` calls it), so that the verdict can be made scale-free here.
     """
-    anorm = float(_lange("1", matrix)) if norm is None else norm
+    lapack = _lapack()
+    anorm = float(lapack.dlange("1", matrix)) if norm is None else norm
     if pivots is None:
-        rcond, _ = _pocon(factor, anorm)
+        rcond, _ = lapack.dpocon(factor, anorm)
     else:
-        rcond, _ = _gecon(factor, anorm, norm="1")
+        rcond, _ = lapack.dgecon(factor, anorm, norm="1")
     return 1.0 / rcond if rcond > 0.0 else math.inf
 
 
@@ -81,13 +91,14 @@ def _failed(shape: tuple[int, ...], cond: float) -> tuple[np.ndarray, float]:
 
 def lu_solve(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, float]:
     """Solve ``a x = b`` (a square, b a vector); returns ``(x, cond_1(a))``."""
-    anorm = float(_lange("1", a))
+    lapack = _lapack()
+    anorm = float(lapack.dlange("1", a))
     if not math.isfinite(anorm):
         return _failed(np.shape(b), math.nan)
-    lu, piv, info = _getrf(a)
+    lu, piv, info = lapack.dgetrf(a)
     if info != 0:
         return _failed(np.shape(b), math.inf)
-    x, _ = _getrs(lu, piv, b)
+    x, _ = lapack.dgetrs(lu, piv, b)
     return x, condition_number(a, lu, piv, anorm)
 
 
@@ -98,14 +109,15 @@ def lu_inverse(a: np.ndarray) -> tuple[np.ndarray, float]:
     (BLAS-3) can cost a hundred times more than the arithmetic when the BLAS starts
     threads for it, the inverse and a product do not.
     """
-    anorm = float(_lange("1", a))
+    lapack = _lapack()
+    anorm = float(lapack.dlange("1", a))
     if not math.isfinite(anorm):
         return _failed(a.shape, math.nan)
-    lu, piv, info = _getrf(a)
+    lu, piv, info = lapack.dgetrf(a)
     if info != 0:
         return _failed(a.shape, math.inf)
     cond = condition_number(a, lu, piv, anorm)
-    inverse, _ = _getri(lu, piv)
+    inverse, _ = lapack.dgetri(lu, piv)
     return inverse, cond
 
 
@@ -118,13 +130,14 @@ def least_norm(a: np.ndarray, r: np.ndarray, damping2: float = 0.0) -> tuple[np.
     gram = a @ a.T
     if damping2:
         gram.flat[:: gram.shape[0] + 1] += damping2
-    gnorm = float(_lange("1", gram))
+    lapack = _lapack()
+    gnorm = float(lapack.dlange("1", gram))
     if not math.isfinite(gnorm):
         return _failed((a.shape[1],), math.nan)
-    chol, info = _potrf(gram)
+    chol, info = lapack.dpotrf(gram)
     if info != 0:
         return _failed((a.shape[1],), math.inf)
-    z, _ = _potrs(chol, r)
+    z, _ = lapack.dpotrs(chol, r)
     return a.T @ z, math.sqrt(condition_number(gram, chol, None, gnorm))
 
 

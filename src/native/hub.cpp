@@ -14,6 +14,7 @@
 //     [ H_b - sum F^T G^-1 E      -sum (H_k H_k^T - F^T G^-1 F) ] [x_b]   [ h - sum (H_k x0_k + F^T G^-1 r) ]
 //     [ sum E^T G^-1 E             H_b^T - sum E^T G^-1 F        ] [mu ] = [ sum E^T G^-1 r                  ]
 //
+// (its last block is the first one transposed, so it is not accumulated),
 // with F = D H_k^T; joint columns no task moves (x = x0 - H_u^T mu) add -H_u H_u^T and
 // -H_u x0_u to the first row. A square, undamped block has x_k = D^-1 (t_k - E x_b): its
 // terms are those above with G^-1 = D^-T D^-1 and the mu column zero; when every block
@@ -73,10 +74,7 @@ class HubBlock final : public BlockSolver {
     s_.setZero();
     s_.topLeftCorner(nb, nb) = hb_;
     for (Index i = 0; i < nb; ++i) rhs_[i] = eq.h[hard_[i]];
-    if (coupled_) {
-      s_.bottomRightCorner(nb, nb) = hb_.transpose();
-      rhs_.tail(nb).setZero();
-    }
+    if (coupled_) rhs_.tail(nb).setZero();
     double cond = 0.0;
     for (size_t k = 0; k < blocks_.size(); ++k) cond = worse(cond, add_arm(eq, k));
     if (!unused_.empty()) {  // joints no task moves: x = x0 - H_u^T mu
@@ -85,6 +83,8 @@ class HubBlock final : public BlockSolver {
       for (size_t j = 0; j < unused_.size(); ++j) xu_[j] = eq.x0[unused_[j]];
       rhs_.head(nb).noalias() -= hu_ * xu_;
     }
+    // the system is [[A, B], [C, A^T]]: its last block is the first one transposed
+    if (coupled_) s_.bottomRightCorner(nb, nb) = s_.topLeftCorner(nb, nb).transpose();
     lu_.factor(s_);  // only its inverse norms (upper bounds) enter the verdict
     double bound = this->bound(eq);
     if (!(bound <= cond_limit_) && lu_.exact_inverse_norms())  // a second, tighter try
@@ -151,7 +151,6 @@ class HubBlock final : public BlockSolver {
       top.noalias() -= arm.hk * arm.r;
       if (coupled_) {  // G^-1 = D^-T D^-1, F = D H_k^T, D^-1 r = a - x0
         s_.bottomLeftCorner(nb, nb).noalias() += arm.e.transpose() * arm.e;
-        s_.bottomRightCorner(nb, nb).noalias() -= arm.e.transpose() * arm.hk.transpose();
         arm.x = arm.r - arm.x0;
         rhs_.tail(nb).noalias() += arm.e.transpose() * arm.x;
       }
@@ -172,7 +171,6 @@ class HubBlock final : public BlockSolver {
     top.noalias() -= arm.hk * arm.x0;
     top.noalias() -= arm.f.transpose() * arm.r;
     s_.bottomLeftCorner(nb, nb).noalias() += arm.e.transpose() * arm.e;
-    s_.bottomRightCorner(nb, nb).noalias() -= arm.e.transpose() * arm.f;
     rhs_.tail(nb).noalias() += arm.e.transpose() * arm.r;
     return cond;
   }
