@@ -57,6 +57,8 @@ BODY_MOTIONS = ("constant-twist", "zero", "free-drift")
 #: Methods of structured blocks: "auto" (by arms when they split into independent arms
 #: and have more than 18 task rows, else dense), or either one forced.
 METHODS = ("auto", "eliminate", "hub")
+#: The stages of a compiled step (NativeStep.time_stages).
+STAGES = ("kinematics", "rows", "solve", "rnea", "wrenches")
 #: Methods whose override (in a class outside ffct) keeps a controller on Python.
 _HOOKS = ("compute", "equation", "solve", "solver", "_kinematics", "_momentum", "_fixed",
           "_model_velocity", "_body_acceleration", "_constraint_rows", "_constraint_count",
@@ -140,6 +142,11 @@ class NativeStep:
                      extra: np.ndarray | None, n: int) -> float:
         """Mean seconds per step over ``n`` steps timed inside C++."""
         return self._step.time_compute(q, v, desired, extra, n)
+
+    def time_stages(self, q: np.ndarray, v: np.ndarray, desired: np.ndarray,
+                    extra: np.ndarray | None, n: int) -> dict[str, float]:
+        """Mean seconds per step of each stage (kinematics, rows, solve, rnea, wrenches)."""
+        return dict(zip(STAGES, self._step.time_stages(q, v, desired, extra, n), strict=True))
 
     def time_floor(self, q: np.ndarray, v: np.ndarray, n: int) -> float:
         """Mean seconds per step of the reference step's Pinocchio calls, timed in C++."""

@@ -419,6 +419,9 @@ def test_benchmark_timers():
         q, v, a = ffct.ready_configuration(robot), np.zeros(robot.nv), np.zeros(4)
         assert step.time_compute(q, v, a, None, 3) > 0.0
         assert step.time_floor(q, v, 3) > 0.0
+        stages = step.time_stages(q, v, a, None, 3)
+        assert tuple(stages) == _native.STAGES and stages["wrenches"] == 0.0
+        assert min(stages["kinematics"], stages["solve"], stages["rnea"]) > 0.0
         assert _native.floor_timer(c, q, v)(3) > 0.0
     limited = SimplifiedController(robot, endpoint_tasks(robot), limits=Limits(torque=10.0))
     with pytest.raises(ValueError, match="limits are solved as a QP on the Python path"):

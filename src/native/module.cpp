@@ -93,6 +93,14 @@ struct PyStep {
                              input(desired, m, "desired_accel", ka), pe, n);
   }
 
+  std::vector<double> time_stages(nb::handle q, nb::handle v, nb::handle desired,
+                                  nb::handle extra, long n) {
+    nb::object kq, kv, ka, ke;
+    const double* pe = extra_input(extra, ke);
+    return step.time_stages(input(q, nq, "q", kq), input(v, nv, "v", kv),
+                            input(desired, m, "desired_accel", ka), pe, n);
+  }
+
   double time_floor(nb::handle q, nb::handle v, long n) {
     nb::object kq, kv;
     return step.time_floor(input(q, nq, "q", kq), input(v, nv, "v", kv), n);
@@ -189,6 +197,8 @@ NB_MODULE(_native_ext, m) {
       .def("compute", &PyStep::compute, nb::arg("q"), nb::arg("v"), nb::arg("desired"),
            nb::arg("extra").none() = nb::none())
       .def("time_compute", &PyStep::time_compute, nb::arg("q"), nb::arg("v"),
+           nb::arg("desired"), nb::arg("extra").none(), nb::arg("n"))
+      .def("time_stages", &PyStep::time_stages, nb::arg("q"), nb::arg("v"),
            nb::arg("desired"), nb::arg("extra").none(), nb::arg("n"))
       .def("time_floor", &PyStep::time_floor, nb::arg("q"), nb::arg("v"), nb::arg("n"))
       .def("rnea", &PyStep::rnea)

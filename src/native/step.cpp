@@ -258,6 +258,7 @@ struct Step::Impl {
   std::unique_ptr<Solver> solver;
   std::unique_ptr<WrenchDistribution> wrench;
   Index n_momentum = 0, extra_dim = 0;
+  bool rate_input = false, accel_input = false;  ///< what the extra input is
   enum class BodyMotion { kConstantTwist, kZero, kFreeDrift, kGiven } motion;
   Vector q, v, v_model, zero, x_ref, qdd, drift, q_ref;
   Eigen::Matrix<double, 6, 6> body_inertia;
@@ -312,8 +313,10 @@ struct Step::Impl {
         throw std::invalid_argument("body_joint out of range");
       body_inertia = model.inertias[s.body_joint].matrix();
     }
-    if (s.extra == "momentum_rate") extra_dim = n_momentum;
-    else if (s.extra == "body_accel") extra_dim = nb;
+    rate_input = s.extra == "momentum_rate";
+    accel_input = s.extra == "body_accel";
+    if (rate_input) extra_dim = n_momentum;
+    else if (accel_input) extra_dim = nb;
     else if (s.extra != "none")
       throw std::invalid_argument("unknown extra input '" + s.extra +
                                   "'; inputs are: none, momentum_rate, body_accel");
@@ -477,9 +480,20 @@ struct Step::Impl {
     eq->x0.head(nb).setZero();
   }
 
+  /// ``stages`` (benchmarks; null: not timed) accumulates the seconds of the kinematics
+  /// pass, the rows, the solve, RNEA and the wrench distribution.
   double compute(const double* q_, const double* v_, const double* desired, const double* extra,
                  double* force, double* qdd_out, double* wrenches, double* squeeze,
-                 double* wrench_cond) {
+                 double* wrench_cond, double* stages = nullptr) {
+    using Clock = std::chrono::steady_clock;
+    Clock::time_point t0;
+    auto lap = [&](int k) {
+      if (!stages) return;
+      const auto t = Clock::now();
+      if (k >= 0) stages[k] += std::chrono::duration<double>(t - t0).count();
+      t0 = t;
+    };
+    lap(-1);
     q = map(q_, model.nq);
     v = map(v_, model.nv);
     const Vector* vm = &v;
@@ -489,13 +503,17 @@ struct Step::Impl {
       vm = &v_model;
     }
     kinematics(q, *vm);
-    write_rows(desired, spec.extra == "momentum_rate" ? extra : nullptr);
+    lap(0);
+    write_rows(desired, rate_input ? extra : nullptr);
     if (!eq->fixed_columns.empty())  // Eq. (9) an assumed body acceleration, Eq. (13) a known one
-      body_motion(v, spec.extra == "body_accel" ? extra : nullptr);
+      body_motion(v, accel_input ? extra : nullptr);
     posture(q, *vm);
+    lap(1);
     const double cond = solver->solve(*eq, qdd);
+    lap(2);
     // inverse dynamics at the planned accelerations, full state (Eq. 12's last step)
     pinocchio::rnea(model, data, q, *vm, qdd);
+    lap(3);
     Eigen::Map<Vector> f(force, model.nv);
     f = data.tau;
     Eigen::Map<Vector>(qdd_out, model.nv) = qdd;
@@ -513,6 +531,7 @@ struct Step::Impl {
                             ws.hand_points[3 * k + 2]));
       const Index c = hard.back()->dim();
       *wrench_cond = wrench->apply(state, eq->H.middleRows(n_momentum, c), f, wrenches, squeeze);
+      lap(4);
     }
     return cond;
   }
@@ -546,6 +565,19 @@ double Step::time_compute(const double* q, const double* v, const double* desire
     impl_->compute(q, v, desired, extra, force.data(), qdd.data(), wrenches, &squeeze, &wcond);
   const std::chrono::duration<double> dt = std::chrono::steady_clock::now() - t0;
   return dt.count() / static_cast<double>(n);
+}
+
+std::vector<double> Step::time_stages(const double* q, const double* v, const double* desired,
+                                      const double* extra, long n) {
+  const Index nv = impl_->model.nv;
+  Vector force(nv), qdd(nv);
+  double wrenches[12], squeeze, wcond;
+  std::vector<double> stages(5, 0.0);
+  for (long i = 0; i < n; ++i)
+    impl_->compute(q, v, desired, extra, force.data(), qdd.data(), wrenches, &squeeze, &wcond,
+                   stages.data());
+  for (double& s : stages) s /= static_cast<double>(n);
+  return stages;
 }
 
 double Step::time_floor(const double* q_, const double* v_, long n) {

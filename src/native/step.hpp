@@ -88,6 +88,11 @@ class Step {
   // Benchmarks: mean seconds per call over n calls, timed in C++ (no Python in between).
   double time_compute(const double* q, const double* v, const double* desired,
                       const double* extra, long n);
+  /// Mean seconds per step of each stage over n steps: the kinematics pass (momentum
+  /// rows included), the rows (with the body motion and the posture), the solve, RNEA,
+  /// the wrench distribution.
+  std::vector<double> time_stages(const double* q, const double* v, const double* desired,
+                                  const double* extra, long n);
   /// The library (Pinocchio) calls of n steps of the Python reference controller: its
   /// kinematics pass, each row source's calls, the posture difference, RNEA.
   double time_floor(const double* q, const double* v, long n);
