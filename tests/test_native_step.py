@@ -432,3 +432,25 @@ def test_fixed_base_step():
     robot = ffct.load_robot(ffct.catalog.urdf_dir() / "planar_two_arm.urdf", base="fixed")
     c = FixedBaseController(robot, [EndpointTask(robot.arms[0].endpoint, "xy")])
     assert c.backend == "native" and _native.step_for(c).solver == "least-norm"
+
+
+def test_controllers_pickle_with_their_backend():
+    """A pickled controller (sent to a worker process) rebuilds its compiled step there."""
+    import pickle
+
+    from ffct.controllers.cooperative import CooperativeFullOrderController
+    from ffct.simulation.scenarios.paper import paper_cooperative_system
+
+    robot = ROBOTS["spacecraft-dual-7dof"]
+    system = paper_cooperative_system()
+    for c, q, v, a in [
+            (FullOrderController(robot, endpoint_tasks(robot, "pose"), method="structured"),
+             ffct.ready_configuration(robot), np.full(robot.nv, 0.1), np.ones(12)),
+            (KnownBodyAccelerationController(robot, endpoint_tasks(robot), body_accel=np.ones(6)),
+             ffct.ready_configuration(robot), np.full(robot.nv, 0.1), np.ones(6)),
+            (CooperativeFullOrderController(system), system.q_grasp, np.zeros(system.nv),
+             np.ones(3))]:
+        copy = pickle.loads(pickle.dumps(c))
+        assert copy.backend == c.backend == "native"
+        np.testing.assert_array_equal(copy.compute(q, v, a).generalized_force,
+                                      c.compute(q, v, a).generalized_force)

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from ffct.controllers.backend import NativeBackend
 from ffct.controllers.options import Limits, Posture, limit_bounds
 from ffct.errors import ConfigurationError, FfctError, TaskError
 from ffct.robot import Robot
@@ -133,7 +134,7 @@ def _frozen_zeros(n: int) -> np.ndarray:
     return z
 
 
-class Controller:
+class Controller(NativeBackend):
     """Computed-torque controller: ``compute(q, v, desired_accel) -> ControlResult``.
 
     This base is the fixed-base form (task rows over every column, Eqs. 1-5);
@@ -213,12 +214,7 @@ class Controller:
             self._qp_bounds = limit_bounds(robot, limits)
         self._check_tasks()
         self._setup()
-        #: The backend that runs :meth:`compute`: "native" or "python".
-        self.backend, self._step = "python", None
-        if backend != "python":
-            from ffct import _native  # the first controller loads the extension (or warns)
-
-            self.backend, self._step = _native.attach(self, backend)
+        self._attach_backend(backend)
 
     def _check_tasks(self) -> None:
         """Raise :class:`~ffct.errors.TaskError` for a task set this controller cannot solve."""
@@ -305,28 +301,6 @@ class Controller:
             lines = str(exc).strip().splitlines() or [type(exc).__name__]
             raise ConfigurationError("inputs", lines[0]) from None
         return self._finish(force, qdd, eq)
-
-    def _compute_native(self, q: object, v: object, a: np.ndarray, inputs: dict) -> ControlResult:
-        """:meth:`compute` on the compiled step: the same numbers in one C++ call."""
-        extra = self._native_extra(inputs)
-        try:
-            out = self._step(q, v, a, extra)  # type: ignore[misc]
-        except (ValueError, TypeError) as exc:
-            self._diagnose(q, v, a, inputs)
-            raise ConfigurationError("inputs", str(exc).splitlines()[0]) from None
-        if not out[2] <= self.cond_limit:
-            self._condition_failed(out[2], q, v, a, inputs)
-        return self._finish_native(out)
-
-    def _native_extra(self, inputs: dict) -> np.ndarray | None:
-        """The compiled step's extra input: the momentum rate, or the body acceleration."""
-        if not inputs:
-            return None
-        if self.momentum_rows:
-            rate = inputs.get("momentum_rate")
-            return None if rate is None else self._momentum_rate(rate)
-        accel = inputs.get("body_accel")
-        return None if accel is None else self._checked_body_accel(accel)
 
     def _finish_native(self, out: tuple) -> ControlResult:
         """The result from the compiled step's ``(force, qdd, cond, ...)``."""
