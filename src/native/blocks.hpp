@@ -46,7 +46,9 @@ class BlockSolver {
 
 /// A structured block densely: ``X = H_b^-1 [H_m | h_b]``, then the rule on the
 /// reduced rows ``J* = J_m - J_b X_m`` (the Python reference's algorithm, and its
-/// condition estimate: the worse of cond(H_b) and the reduced system's).
+/// condition estimate: the worse of cond(H_b) and the reduced system's). ``NB``: the
+/// number of eliminated columns when known at compile time (6 or 3), else Dynamic.
+template <int NB>
 class EliminatingBlock final : public BlockSolver {
  public:
   EliminatingBlock(const Equation& eq, const BlockLayout& layout, double limit);
@@ -58,11 +60,17 @@ class EliminatingBlock final : public BlockSolver {
   Index nb_;
   double limit_;
   std::vector<Index> body_cols_, rest_cols_, body_rows_, other_rows_;
-  Matrix hb_, x_, ab_;
+  Eigen::Matrix<double, NB, NB> hb_;
+  Eigen::Matrix<double, NB, Eigen::Dynamic> x_;   ///< H_b^-1 [H_m | h_b]
+  Eigen::Matrix<double, Eigen::Dynamic, NB> ab_;  ///< the reduced rows' body columns
   Vector xm_;
   SquareSolver lu_;
   RowsSolve reduced_;
 };
+
+/// The dense elimination of a structured block, for its number of body columns.
+std::unique_ptr<BlockSolver> make_eliminating_block(const Equation& eq, const BlockLayout& layout,
+                                                    double limit);
 
 /// The structured block solved by arms, or nullptr when its rows do not split into
 /// arms that this algorithm handles (then the caller eliminates densely). ``force``:

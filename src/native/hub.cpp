@@ -40,12 +40,23 @@ double norm_inf(const ConstMatrixRef& a) {
   return a.size() ? a.cwiseAbs().rowwise().sum().maxCoeff() : 0.0;
 }
 
+/// The hub solver for a body of NB columns (6: free-flyer, 3: planar): the body
+/// dimension of every product is fixed at compile time, so Eigen unrolls it.
+template <int NB>
 class HubBlock final : public BlockSolver {
+  using MatB = Eigen::Matrix<double, NB, NB>;
+  using MatXB = Eigen::Matrix<double, Eigen::Dynamic, NB>;  ///< m x NB (E, F)
+  using MatBX = Eigen::Matrix<double, NB, Eigen::Dynamic>;  ///< NB x n (H_k)
+  using MatS = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 2 * NB, 2 * NB>;
+  using VecS = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 2 * NB, 1>;
+  using VecB = Eigen::Matrix<double, NB, 1>;
+
  public:
   HubBlock(const Equation& eq, const BlockLayout& layout, std::vector<Block> arms,
            std::vector<Index> unused, double cond_limit)
       : layout_(layout), blocks_(std::move(arms)), unused_(std::move(unused)),
-        cond_limit_(cond_limit), damping2_(eq.damping2), fallback_(eq, layout, cond_limit) {
+        cond_limit_(cond_limit), damping2_(eq.damping2),
+        fallback_(make_eliminating_block(eq, layout, cond_limit)) {
     const Index nb = layout.eliminate;
     body_.assign(layout.columns.begin(), layout.columns.begin() + nb);
     rest_.assign(layout.columns.begin() + nb, layout.columns.end());
@@ -56,15 +67,13 @@ class HubBlock final : public BlockSolver {
       arms_.emplace_back(m, n, nb, m == n && eq.damping2 == 0.0);
       coupled_ = coupled_ || !arms_.back().square;
     }
-    hb_ = Matrix(nb, nb);
-    hu_ = Matrix(nb, unused_.size());
+    hu_ = MatBX(nb, unused_.size());
     xu_ = Vector(unused_.size());
     const Index size = coupled_ ? 2 * nb : nb;
-    s_ = Matrix(size, size);
-    rhs_ = Vector(size);
+    s_ = MatS(size, size);
+    rhs_ = VecS(size);
     lu_b_ = SquareSolver(nb);
     lu_ = SquareSolver(size);
-    colsum_ = Vector(nb);
   }
 
   double solve(const Equation& eq, VectorRef qdd) override {
@@ -72,32 +81,32 @@ class HubBlock final : public BlockSolver {
     gather(eq.H, hard_, body_, hb_);
     const double cond_b = lu_b_.factor(hb_, cond_limit_);
     s_.setZero();
-    s_.topLeftCorner(nb, nb) = hb_;
+    s_.template topLeftCorner<NB, NB>() = hb_;
     for (Index i = 0; i < nb; ++i) rhs_[i] = eq.h[hard_[i]];
-    if (coupled_) rhs_.tail(nb).setZero();
+    if (coupled_) rhs_.template tail<NB>().setZero();
     double cond = 0.0;
     for (size_t k = 0; k < blocks_.size(); ++k) cond = worse(cond, add_arm(eq, k));
     if (!unused_.empty()) {  // joints no task moves: x = x0 - H_u^T mu
       gather(eq.H, hard_, unused_, hu_);
-      s_.topRightCorner(nb, nb).noalias() -= hu_ * hu_.transpose();
+      s_.template topRightCorner<NB, NB>().noalias() -= hu_ * hu_.transpose();
       for (size_t j = 0; j < unused_.size(); ++j) xu_[j] = eq.x0[unused_[j]];
-      rhs_.head(nb).noalias() -= hu_ * xu_;
+      rhs_.template head<NB>().noalias() -= hu_ * xu_;
     }
     // the system is [[A, B], [C, A^T]]: its last block is the first one transposed
-    if (coupled_) s_.bottomRightCorner(nb, nb) = s_.topLeftCorner(nb, nb).transpose();
+    if (coupled_) s_.template bottomRightCorner<NB, NB>() = s_.template topLeftCorner<NB, NB>().transpose();
     lu_.factor(s_);  // only its inverse norms (upper bounds) enter the verdict
     double bound = this->bound(eq);
     if (!(bound <= cond_limit_) && lu_.exact_inverse_norms())  // a second, tighter try
       bound = this->bound(eq);
     if (!(bound <= cond_limit_)) {  // not proven regular: the reference's own estimate
       ++fallbacks_;
-      return fallback_.solve(eq, qdd);
+      return fallback_->solve(eq, qdd);
     }
     lu_.solve_in_place(rhs_);
     for (Index i = 0; i < nb; ++i) qdd[body_[i]] = rhs_[i];
     for (size_t k = 0; k < blocks_.size(); ++k) back_substitute(k, qdd);
     if (!unused_.empty()) {
-      xu_.noalias() -= hu_.transpose() * rhs_.tail(nb);
+      xu_.noalias() -= hu_.transpose() * rhs_.template tail<NB>();
       for (size_t j = 0; j < unused_.size(); ++j) qdd[unused_[j]] = xu_[j];
     }
     (void)cond;  // the arms' estimates enter the bound, not the result
@@ -113,10 +122,10 @@ class HubBlock final : public BlockSolver {
         : square(square_), d(m, n), e(m, nb), hk(nb, n), f(m, nb), r(m), x0(n), x(n), lam(m),
           lu(square_ ? n : 0), ln(square_ ? 0 : m) {}
     bool square;
-    Matrix d;   ///< D = J[rows, cols]
-    Matrix e;   ///< E = J[rows, body]; whitened (L^-1 E), or P = D^-1 E when square
-    Matrix hk;  ///< H_k = H[:, cols]
-    Matrix f;   ///< F = D H_k^T, whitened (L^-1 F)
+    Matrix d;  ///< D = J[rows, cols]
+    MatXB e;   ///< E = J[rows, body]; whitened (L^-1 E), or P = D^-1 E when square
+    MatBX hk;  ///< H_k = H[:, cols]
+    MatXB f;   ///< F = D H_k^T, whitened (L^-1 F)
     Vector r;   ///< t - D x0, whitened; a = D^-1 t when square
     Vector x0, x, lam;
     SquareSolver lu;
@@ -141,8 +150,8 @@ class HubBlock final : public BlockSolver {
     arm.einf = norm_inf(arm.e);
     arm.h1 = norm1(arm.hk);
     arm.hinf = norm_inf(arm.hk);
-    auto top_left = s_.topLeftCorner(nb, nb);
-    auto top = rhs_.head(nb);
+    auto top_left = s_.template topLeftCorner<NB, NB>();
+    auto top = rhs_.template head<NB>();
     if (arm.square) {  // x_k = a - P x_b with a = D^-1 t, P = D^-1 E
       const double cond = arm.lu.factor(arm.d);  // bounds: see bound()
       arm.lu.solve_in_place(arm.e);
@@ -150,9 +159,9 @@ class HubBlock final : public BlockSolver {
       top_left.noalias() -= arm.hk * arm.e;
       top.noalias() -= arm.hk * arm.r;
       if (coupled_) {  // G^-1 = D^-T D^-1, F = D H_k^T, D^-1 r = a - x0
-        s_.bottomLeftCorner(nb, nb).noalias() += arm.e.transpose() * arm.e;
+        s_.template bottomLeftCorner<NB, NB>().noalias() += arm.e.transpose() * arm.e;
         arm.x = arm.r - arm.x0;
-        rhs_.tail(nb).noalias() += arm.e.transpose() * arm.x;
+        rhs_.template tail<NB>().noalias() += arm.e.transpose() * arm.x;
       }
       return cond;
     }
@@ -164,14 +173,14 @@ class HubBlock final : public BlockSolver {
     g.whiten_in_place(arm.e);
     g.whiten_in_place(arm.f);
     g.whiten_in_place(arm.r);
-    auto top_right = s_.topRightCorner(nb, nb);
+    auto top_right = s_.template topRightCorner<NB, NB>();
     top_left.noalias() -= arm.f.transpose() * arm.e;
     top_right.noalias() -= arm.hk * arm.hk.transpose();
     top_right.noalias() += arm.f.transpose() * arm.f;
     top.noalias() -= arm.hk * arm.x0;
     top.noalias() -= arm.f.transpose() * arm.r;
-    s_.bottomLeftCorner(nb, nb).noalias() += arm.e.transpose() * arm.e;
-    rhs_.tail(nb).noalias() += arm.e.transpose() * arm.r;
+    s_.template bottomLeftCorner<NB, NB>().noalias() += arm.e.transpose() * arm.e;
+    rhs_.template tail<NB>().noalias() += arm.e.transpose() * arm.r;
     return cond;
   }
 
@@ -213,15 +222,15 @@ class HubBlock final : public BlockSolver {
     const double js1 = d1 + e1 * x1;  // |J*|_1
     if (!coupled_) {
       double dinv1 = 0.0, hd = 0.0;
-      colsum_.setZero();
+      VecB colsum = VecB::Zero();
       for (const Arm& arm : arms_) {
         const InverseNorms& inv = arm.lu.inverse_norms();
         if (!inv.upper) return kInf;
         dinv1 = std::max(dinv1, inv.one);
         hd = std::max(hd, arm.h1 * inv.one);
-        colsum_ += arm.e.cwiseAbs().colwise().sum().transpose();  // e holds P = D^-1 E
+        colsum += arm.e.cwiseAbs().colwise().sum().transpose();  // e holds P = D^-1 E
       }
-      const double p1 = nb ? colsum_.maxCoeff() : 0.0;
+      const double p1 = colsum.maxCoeff();
       return js1 * (dinv1 + p1 * s_inv.one * hd);
     }
     const double jsinf = dinf + einf * xinf;  // |J*|_inf
@@ -251,12 +260,12 @@ class HubBlock final : public BlockSolver {
   void back_substitute(size_t k, VectorRef qdd) {
     const Index nb = body_.size();
     Arm& arm = arms_[k];
-    const auto xb = rhs_.head(nb);
+    const auto xb = rhs_.template head<NB>();
     if (arm.square) {
       arm.x = arm.r;
       arm.x.noalias() -= arm.e * xb;
     } else {  // lambda = L^-T (L^-1 E x_b - L^-1 F mu - L^-1 r); x = x0 - H_k^T mu - D^T lambda
-      const auto mu = rhs_.tail(nb);
+      const auto mu = rhs_.template tail<NB>();
       arm.lam.noalias() = arm.e * xb;
       arm.lam.noalias() -= arm.f * mu;
       arm.lam -= arm.r;
@@ -274,13 +283,15 @@ class HubBlock final : public BlockSolver {
   std::vector<Index> unused_, body_, rest_, hard_;
   std::vector<Arm> arms_;
   double cond_limit_, damping2_;
-  Matrix hb_, hu_, s_;
-  Vector xu_, rhs_;
-  mutable Vector colsum_;
+  MatB hb_;
+  MatBX hu_;
+  MatS s_;
+  Vector xu_;
+  VecS rhs_;
   SquareSolver lu_b_, lu_;
   bool coupled_ = false;
   long fallbacks_ = 0;
-  EliminatingBlock fallback_;
+  std::unique_ptr<BlockSolver> fallback_;
 };
 
 }  // namespace
@@ -305,7 +316,13 @@ std::unique_ptr<BlockSolver> make_hub_block(const Equation& eq, const BlockLayou
   // below about this many task rows the dense elimination costs less (benchmarks/bench_native.py)
   constexpr size_t kDenseRowsMax = 18;
   if (!force && (arms.size() < 2 || rows.size() <= kDenseRowsMax)) return nullptr;
-  return std::make_unique<HubBlock>(eq, layout, std::move(arms), std::move(unused), cond_limit);
+  if (nb == 6)
+    return std::make_unique<HubBlock<6>>(eq, layout, std::move(arms), std::move(unused),
+                                         cond_limit);
+  if (nb == 3)
+    return std::make_unique<HubBlock<3>>(eq, layout, std::move(arms), std::move(unused),
+                                         cond_limit);
+  return nullptr;
 }
 
 }  // namespace ffct::native

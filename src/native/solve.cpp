@@ -184,8 +184,9 @@ class DenseBlock final : public BlockSolver {
 
 // ---------------------------------------------------------------- body elimination
 
-EliminatingBlock::EliminatingBlock(const Equation& eq, const BlockLayout& layout,
-                                   double limit)
+template <int NB>
+EliminatingBlock<NB>::EliminatingBlock(const Equation& eq, const BlockLayout& layout,
+                                       double limit)
     : layout_(layout), nb_(layout.eliminate), limit_(limit),
       reduced_(layout.hard.size() - layout.eliminate, layout.task.size(),
                layout.columns.size() - layout.eliminate, eq.damping2,
@@ -196,15 +197,16 @@ EliminatingBlock::EliminatingBlock(const Equation& eq, const BlockLayout& layout
   rest_cols_.assign(layout.columns.begin() + nb_, layout.columns.end());
   body_rows_.assign(layout.hard.begin(), layout.hard.begin() + nb_);
   other_rows_.assign(layout.hard.begin() + nb_, layout.hard.end());
-  hb_ = Matrix(nb_, nb_);
-  x_ = Matrix(nb_, n - nb_ + 1);
-  ab_ = Matrix(nh - nb_ + m, nb_);
+  hb_.resize(nb_, nb_);
+  x_.resize(nb_, n - nb_ + 1);
+  ab_.resize(nh - nb_ + m, nb_);
   xm_ = Vector(n - nb_);
   lu_ = SquareSolver(nb_);
   for (Index j = 0; j < n - nb_; ++j) reduced_.w[j] = eq.weight[rest_cols_[j]];
 }
 
-double EliminatingBlock::solve(const Equation& eq, VectorRef qdd) {
+template <int NB>
+double EliminatingBlock<NB>::solve(const Equation& eq, VectorRef qdd) {
   const Index nr = rest_cols_.size(), no = other_rows_.size(), m = layout_.task.size();
   // X = H_b^-1 [H_m | h_b]: body accelerations per joint acceleration, and at rest
   gather(eq.H, body_rows_, body_cols_, hb_);
@@ -231,8 +233,16 @@ double EliminatingBlock::solve(const Equation& eq, VectorRef qdd) {
   return worse(cond, cond_b);
 }
 
-std::string EliminatingBlock::name() const {
+template <int NB>
+std::string EliminatingBlock<NB>::name() const {
   return std::string("eliminate/") + reduced_.mode();
+}
+
+std::unique_ptr<BlockSolver> make_eliminating_block(const Equation& eq, const BlockLayout& layout,
+                                                    double limit) {
+  if (layout.eliminate == 6) return std::make_unique<EliminatingBlock<6>>(eq, layout, limit);
+  if (layout.eliminate == 3) return std::make_unique<EliminatingBlock<3>>(eq, layout, limit);
+  return std::make_unique<EliminatingBlock<Eigen::Dynamic>>(eq, layout, limit);
 }
 
 // ---------------------------------------------------------------- the whole Equation
@@ -298,7 +308,7 @@ std::unique_ptr<Solver> make_solver(const Equation& eq, const std::vector<BlockL
     if (structured && layout.eliminate > 0) {
       std::unique_ptr<BlockSolver> hub;
       if (method != "eliminate") hub = make_hub_block(eq, layout, limit, method == "hub");
-      out.push_back(hub ? std::move(hub) : std::make_unique<EliminatingBlock>(eq, layout, limit));
+      out.push_back(hub ? std::move(hub) : make_eliminating_block(eq, layout, limit));
     } else {
       out.push_back(std::make_unique<DenseBlock>(eq, layout, limit));
     }
