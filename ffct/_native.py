@@ -63,7 +63,7 @@ STAGES = ("kinematics", "rows", "solve", "rnea", "wrenches")
 _HOOKS = ("compute", "equation", "solve", "solver", "_kinematics", "_momentum", "_fixed",
           "_model_velocity", "_body_acceleration", "_constraint_rows", "_constraint_count",
           "_finish", "_finish_native", "_native_extra", "_momentum_rate",
-          "_checked_body_accel")
+          "_checked_body_accel", "_attach_backend", "_compute_native")
 
 
 class NativeUnavailableWarning(RuntimeWarning):
