@@ -220,6 +220,9 @@ def test_logs_round_trip(tmp_path):
     back = SimulationLog.load_npz(path)
     np.testing.assert_array_equal(back.position, res.log.position)
     assert back.labels == res.log.labels
+    for key in ("robot", "scenario", "controller"):  # the metadata comes back as fields
+        assert back.meta[key] == res.log.meta[key]
+    assert back.meta["wall_time"] == pytest.approx(res.log.meta["wall_time"])
     csv_path = res.log.save_csv(tmp_path / "log.csv")
     lines = csv_path.read_text().splitlines()
     assert lines[0].startswith("t [s],left_endpoint_(held)_x [m]")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -72,12 +73,12 @@ class SimulationLog:
         return out
 
     def save_npz(self, path: str | Path) -> Path:
-        """Save every array (and the labels and metadata as strings) to ``.npz``."""
+        """Save every array, the labels, and the metadata (as JSON) to ``.npz``."""
         path = Path(path)
         arrays = {k: getattr(self, k) for k in self.__dataclass_fields__
                   if isinstance(getattr(self, k), np.ndarray)}
         np.savez_compressed(path, labels=np.array(self.labels),
-                            meta=np.array(repr(self.meta)), **arrays)
+                            meta=np.array(json.dumps(self.meta, default=str)), **arrays)
         return path
 
     def save_csv(self, path: str | Path) -> Path:
@@ -117,9 +118,20 @@ class SimulationLog:
 
     @classmethod
     def load_npz(cls, path: str | Path) -> SimulationLog:
-        """Read a log written by :meth:`save_npz` (the metadata comes back as text)."""
+        """Read a log written by :meth:`save_npz`.
+
+        The metadata comes back as the dict it was (JSON: values that are not numbers,
+        strings, lists or dicts come back as their text); a file written by ffct 0.1,
+        whose metadata was a ``repr``, gives ``{"text": <that repr>}``.
+        """
         with np.load(path, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files if k not in ("labels", "meta")}
-            return cls(labels=tuple(str(s) for s in z["labels"]),
-                       meta={"text": str(z["meta"])}, **arrays)
+            text = str(z["meta"])
+            try:
+                meta = json.loads(text)
+            except ValueError:
+                meta = {"text": text}
+            if not isinstance(meta, dict):
+                meta = {"text": text}
+            return cls(labels=tuple(str(s) for s in z["labels"]), meta=meta, **arrays)
 
