@@ -17,8 +17,9 @@ from ffct.controllers.cooperative import (
     CooperativeSimplifiedController,
 )
 from ffct.errors import ConfigurationError
+from ffct.robot import Robot
 
-__all__ = ["ObjectOpenLoop", "object_open_loop"]
+__all__ = ["ObjectOpenLoop", "object_open_loop", "paper_object_t"]
 
 #: Names of the rows of a 6D object acceleration (linear, then angular; world axes).
 _ROW_LABELS = ("x", "y", "z", "rx", "ry", "rz")
@@ -82,3 +83,25 @@ def object_open_loop(controller: CooperativeFullOrderController | CooperativeSim
     for i in range(m):
         t[:, i] = response(np.eye(m)[i]) - f_nl
     return ObjectOpenLoop(t, f_nl, tuple(_ROW_LABELS[r] for r in rows))
+
+
+def paper_object_t(robot: Robot | None = None) -> np.ndarray:
+    """The simplified controller's object T of the paper's cooperative set-up, at rest.
+
+    The set-up of :func:`ffct.analysis.paper.paper_cooperative_system` (the 6.9 kg box
+    spanning the endpoints, point grasps, ready configuration) on ``robot``, a planar
+    two-arm robot (default the catalog's Table 1 robot): the object's x, y, theta
+    rows (Eq. 17 is the x, y block).
+    """
+    from ffct.catalog import load, ready_configuration
+    from ffct.objects import CooperativeSystem
+    from ffct.simulation.closed_chain import ClosedChainPlant
+    from ffct.simulation.scenarios.paper import PAPER_ROBOT, paper_object
+
+    robot = load(PAPER_ROBOT) if robot is None else robot
+    q = ready_configuration(robot)
+    hands = robot.endpoint_positions(q)
+    system = CooperativeSystem.grasping(
+        robot, paper_object(float(np.linalg.norm(hands["left"] - hands["right"]))), q)
+    return object_open_loop(CooperativeSimplifiedController(system), ClosedChainPlant(system),
+                            system.q_grasp, np.zeros(system.nv)).t

@@ -60,8 +60,9 @@ def _reproduce(args: argparse.Namespace) -> int:
             client.close()
         if cluster is not None:
             cluster.close()
-    held = sum(c.verdict.startswith(("holds", "matches")) for c in result.claims)
+    words = [c.verdict.word for c in result.claims]
+    held, part = words.count("holds"), words.count("holds in part")
     print(f"{result.path}: {len(result.sections)} sections, {len(result.files)} figures and "
-          f"tables, {held} of {len(result.claims)} claims hold or match "
+          f"tables, of {len(result.claims)} claims {held} hold, {part} hold in part "
           f"({time.perf_counter() - t0:.1f} s)")
     return 0

@@ -13,6 +13,7 @@ import shutil
 from ffct.analysis import opcount
 from ffct.analysis.paper import PAPER_OPS_FULL_TWO_ARMS, PAPER_OPS_SIMPLIFIED_TWO_ARMS
 from ffct.bench import VARIANTS, results_dir
+from ffct.report import verdicts
 from ffct.report.context import ReportContext, SectionOutput
 from ffct.report.formatting import fmt, table
 
@@ -74,7 +75,12 @@ def build(ctx: ReportContext) -> SectionOutput:
                   f"{PAPER_OPS_FULL_TWO_ARMS} vs {PAPER_OPS_SIMPLIFIED_TWO_ARMS} operations",
                   f"{full20} vs {simp20} operations; solve "
                   f"{fmt(time_ratio, 2)}x, step {fmt(dual['ratios']['step:full-augmented'], 2)}x"
-                  " in time", "holds for operations, in part in time")
+                  " in time",
+                  verdicts.combine(
+                      operations=verdicts.order_of_magnitude(op_ratio, "operation ratio"),
+                      solve=verdicts.order_of_magnitude(time_ratio, "solve-time ratio"),
+                      step=verdicts.order_of_magnitude(dual["ratios"]["step:full-augmented"],
+                                                       "step-time ratio")))
     if files:
         text += ["", "Step time against n for the scaling family (log-log): "
                  "`bench_scaling.png`."]

@@ -9,7 +9,7 @@ import numpy as np
 from ffct.analysis.paper import PAPER_T_ENDPOINT
 from ffct.analysis.plots import plot_curves, plot_sweep
 from ffct.analysis.sweeps import OpenLoopSetup
-from ffct.report import shared
+from ffct.report import shared, verdicts
 from ffct.report.context import ReportContext, SectionOutput
 from ffct.report.formatting import figure, matrix, pct, sci
 
@@ -109,12 +109,11 @@ def build(ctx: ReportContext) -> SectionOutput:
         "its Fig. 1 is ours mirrored about the nominal line. The CSV tables are in "
         "`data/`.",
     ]
-    ok = within3 is not None
-    ctx.claim("T within 3% over a very wide range of body masses (Fig. 1)", "<= 3%",
+    ctx.claim("T within 3% over a very wide range of body masses (Fig. 1)",
+              f"<= 3% for factors {lo:g}..{hi:g}",
               f"<= 3% for body factors {_range(within3)}; {pct(dev.max())} at the lightest",
-              "holds in part" if ok and (within3[0] > lo or within3[1] < hi) else
-              "holds" if ok else "does not hold")
+              verdicts.over_range(res.factors, dev <= 0.03, (lo, hi), "body factor"))
     ctx.claim("T tends to the identity as the body grows heavy", "T -> I",
               f"max abs(T-I) = {sci(dev[-1])} at factor {hi:g}",
-              "holds" if dev[-1] < 1e-4 else "does not hold")
+              verdicts.tends_to_zero(res.factors, dev, "max |T - I|"))
     return SectionOutput("\n".join(text), tuple(files))

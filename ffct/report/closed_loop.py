@@ -10,7 +10,7 @@ from ffct.analysis.closed_loop import closed_loop_prediction
 from ffct.analysis.open_loop import open_loop_error
 from ffct.analysis.paper import PAPER_KP, PAPER_KV, PAPER_T_COOPERATIVE, PAPER_T_ENDPOINT
 from ffct.controllers import FullOrderController
-from ffct.report import shared
+from ffct.report import shared, verdicts
 from ffct.report.context import ReportContext, SectionOutput
 from ffct.report.formatting import fmt, matrix, pct, sci, table
 from ffct.simulation.plant import FreeFloatingPlant
@@ -77,14 +77,20 @@ def build(ctx: ReportContext) -> SectionOutput:
         f"{pct(np.abs(np.diag(PAPER_T_COOPERATIVE) - 1).max())} change; the cooperative T "
         "itself is the next component's (see the cooperative section).",
     ]
-    ctx.claim("loop gain 1.004 equals a 0.4% mass error (Eqs. 18-19)", "0.4%",
+    band = shared.endpoint_band(ctx)
+    off_band = float(max(band[0, 1], band[1, 0]))
+    ctx.claim("loop gain 1.004 equals a 0.4% mass error (Eqs. 18-19)",
+              f"T = {fmt(1 + eps, 3)} I",
               f"T = {matrix(full.T)} for a {pct(eps, 1)} model mass error",
-              "holds" if abs(full.T[0, 0] - (1 + eps)) < 1e-9 else "does not hold")
+              verdicts.values(full.T, (1 + eps) * np.eye(2), decimals=3,
+                              names=shared.ENTRY))
     ctx.claim("cross coupling approximately 0.008 (Eq. 20)", fmt(kx_paper, 3), fmt(kx_ours),
-              "differs (same order)" if kx_ours < 0.01 else "differs")
+              verdicts.values(kx_ours, kx_paper, decimals=3, band=off_band,
+                              names=["K_x"]))
     ctx.claim("only small changes to bandwidth and damping (Eqs. 18-19)",
               f"omega {fmt(paper.omega_new.max(), 2)} rad/s, zeta {fmt(paper.zeta_new.max(), 3)}",
               f"omega {fmt(ours.omega_new.min(), 3)}-{fmt(ours.omega_new.max(), 3)} rad/s, "
               f"zeta {fmt(ours.zeta_new.min(), 4)}-{fmt(ours.zeta_new.max(), 4)}",
-              "holds" if np.abs(ours.loop_gain - 1).max() < 0.01 else "does not hold")
+              verdicts.bound(float(np.abs(ours.loop_gain - 1).max()), 0.01,
+                             "largest loop-gain change |K_g - 1|"))
     return SectionOutput("\n".join(text))

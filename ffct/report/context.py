@@ -13,7 +13,9 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ffct.errors import AnalysisError
 from ffct.executor import Executor, SerialExecutor
+from ffct.report.verdicts import Verdict
 
 __all__ = ["Claim", "ReportContext", "Section", "SectionOutput"]
 
@@ -39,14 +41,15 @@ class Claim:
         claim: What the paper says.
         paper: The paper's number or wording.
         ours: Our number.
-        verdict: "holds", "holds in part", "does not hold", "matches", "differs", ...
+        verdict: The verdict and its reason, from a rule of
+            :mod:`ffct.report.verdicts` (never a hand-written string).
         section: Key of the section that checked it.
     """
 
     claim: str
     paper: str
     ours: str
-    verdict: str
+    verdict: Verdict
     section: str
 
 
@@ -58,6 +61,10 @@ class ReportContext:
         out: Output directory.
         fast: Reduced mode (fewer sweep points, coarser grids, fewer samples); a
             section must then take a second or so (the tests run it).
+        full: Long mode (``ffct reproduce --full``): the closed-loop Monte Carlo
+            with at least 1000 samples and the whole safety campaign.
+        seed: Seed of every random draw (Monte-Carlo samples, sensing noise, sensor
+            grid origins); the report records it.
         executor: Where sweeps and Monte-Carlo studies run.
         log: Progress printer.
         points: Points per mass sweep.
@@ -70,6 +77,8 @@ class ReportContext:
 
     out: Path
     fast: bool = False
+    full: bool = False
+    seed: int = 0
     executor: Executor = field(default_factory=SerialExecutor)
     log: Callable[[str], None] = print
     points: int = 61
@@ -85,8 +94,18 @@ class ReportContext:
         p.parent.mkdir(parents=True, exist_ok=True)
         return p
 
-    def claim(self, claim: str, paper: str, ours: str, verdict: str) -> None:
-        """Record a checked claim for the summary."""
+    def claim(self, claim: str, paper: str, ours: str, verdict: Verdict) -> None:
+        """Record a checked claim for the summary.
+
+        Raises:
+            AnalysisError: ``verdict`` is not a :class:`~ffct.report.verdicts.Verdict`
+                (verdicts come from the rules of :mod:`ffct.report.verdicts`, so that
+                one rule decides every claim).
+        """
+        if not isinstance(verdict, Verdict):
+            raise AnalysisError(f"claim {claim!r}: the verdict must come from a rule of "
+                                f"ffct.report.verdicts, got {type(verdict).__name__} "
+                                f"{verdict!r}")
         self.claims.append(Claim(claim, paper, ours, verdict, self.section))
 
 

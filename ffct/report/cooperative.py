@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ffct.analysis.cooperative import object_open_loop
+from ffct.analysis.cooperative import object_open_loop, paper_object_t
 from ffct.analysis.paper import (
     PAPER_COOPERATIVE_PAYLOAD,
     PAPER_T_COOPERATIVE,
@@ -21,7 +21,9 @@ from ffct.controllers.cooperative import (
     CooperativeFullOrderController,
     CooperativeSimplifiedController,
 )
+from ffct.analysis.table1 import printed_precision_band
 from ffct.objects import CooperativeSystem
+from ffct.report import verdicts
 from ffct.report.context import ReportContext, SectionOutput
 from ffct.report.formatting import fmt, matrix, pct, table
 from ffct.simulation.closed_chain import ClosedChainPlant
@@ -83,6 +85,9 @@ def build(ctx: ReportContext) -> SectionOutput:
     path.write_text("\n".join(lines) + "\n")
     body_dev = [float(np.abs(t[:2, :2] - np.eye(2)).max()) for _, t in sweeps["body"]]
     within = [f for (f, _), d in zip(sweeps["body"], body_dev, strict=True) if d < 0.03]
+    band = printed_precision_band(lambda robot: paper_object_t(robot)[:2, :2])
+    verdict17 = verdicts.values(xy, PAPER_T_COOPERATIVE, decimals=4, band=band,
+                                names=("T_xx", "T_xy", "T_yx", "T_yy"))
     text = [
         "The Table 1 robot at its ready configuration holds a "
         f"{system.object.mass:g} kg object with both endpoints (the paper's payload: "
@@ -115,24 +120,31 @@ def build(ctx: ReportContext) -> SectionOutput:
         "through the body's reaction, which the simplified model neglects; the paper "
         "does not report that row.",
         "",
+        "**Against Eq. (17), by the verdict rule:** Table 1's printed precision moves our "
+        "x, y block by up to " + ", ".join(f"{n} {fmt(b)}" for n, b in zip(
+            ("T_xx", "T_xy", "T_yx", "T_yy"), band.ravel(), strict=True))
+        + f" (the model band; the object's geometry and grasps, which the paper does not "
+        f"give, are not in it); with Eq. (17)'s rounding (0.00005): {verdict17.word}, "
+        f"{verdict17.reason}.",
+        "",
         "Over mass factors (`cooperative_t.csv`; the object factor scales its mass and "
         "inertia, the body factor the body's):",
         "",
         table(["factor on", "factor", "T_xx", "T_yy", "T_xy", "T_thth", "T_thy [rad/m]",
                "max |T_xy-block - I|"], rows),
     ]
-    ctx.claim(
-        "cooperative T close to the identity for a 6.9 kg object (Eq. 17)",
-        matrix(PAPER_T_COOPERATIVE), f"{matrix(xy)} (x, y block)",
-        "holds" if xy_dev < 0.01 else "does not hold")
+    ctx.claim("cooperative T for a 6.9 kg object (Eq. 17)", matrix(PAPER_T_COOPERATIVE),
+              f"{matrix(xy)} (x, y block)", verdict17)
+    ctx.claim("cooperative T within 1% of the identity (Eq. 17)",
+              f"max abs(T-I) = {pct(paper_dev)}", pct(xy_dev),
+              verdicts.bound(xy_dev, 0.01, "max |T - I| of the x, y block"))
     ctx.claim(
         "cooperative full-order controller is exact (T = I)", "T = I",
         f"|T - I| = {full.deviation():.1e}",
-        "holds" if full.deviation() < 1e-9 else "does not hold")
+        verdicts.is_zero(full.deviation(), 1.0, what="max |T - I|"))
     ctx.claim(
         "cooperative T within 3% over body mass factors 1e-3..1e3 (as Fig. 1)", "<= 3%",
         f"x, y block within 3% for factors {within[0]:.3g}..{within[-1]:.3g}" if within
         else "nowhere within 3%",
-        "holds" if len(within) == len(factors) else "holds in part" if within
-        else "does not hold")
+        verdicts.over_range(factors, np.array(body_dev) < 0.03, (1e-3, 1e3), "body factor"))
     return SectionOutput("\n".join(text), (path,))

@@ -41,9 +41,12 @@ def matrix(t: np.ndarray, digits: int = 4) -> str:
 
 
 def table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
-    """A markdown table."""
-    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    """A markdown table (a ``|`` inside a cell is escaped, so ``|T - I|`` stays one cell)."""
+    def cell(c: object) -> str:
+        return str(c).replace("\\|", "|").replace("|", "\\|")
+
+    out = ["| " + " | ".join(cell(h) for h in header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(cell(c) for c in r) + " |" for r in rows]
     return "\n".join(out)
 
 

@@ -8,7 +8,7 @@ import numpy as np
 
 from ffct.analysis.monte_carlo import monte_carlo
 from ffct.analysis.plots import plot_histogram
-from ffct.report import shared
+from ffct.report import shared, verdicts
 from ffct.report.context import ReportContext, SectionOutput
 from ffct.report.formatting import figure, pct, table
 
@@ -54,8 +54,8 @@ def build(ctx: ReportContext) -> SectionOutput:
         "",
         figure(ctx, fig, "Distribution of max |T - I| over the samples"),
     ]
-    verdict = ("holds" if frac >= 0.9 else f"holds in {pct(frac, 0)} of samples" if frac >= 0.5
-               else "does not hold")
+    smaller = int(np.sum(simp < mass))
+    verdict = verdicts.fraction(smaller, int(ok.sum()), "random samples")
     ctx.claim("simplification error smaller than a 1% mass uncertainty's (abstract)",
               "smaller", f"smaller in {pct(frac, 0)} of {int(ok.sum())} random samples "
               f"(medians {q(simp, 0.5)} vs {q(mass, 0.5)})", verdict)

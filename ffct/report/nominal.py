@@ -6,7 +6,9 @@ import numpy as np
 import pinocchio as pin
 
 from ffct.analysis.paper import OTHER_ARM, PAPER_COOPERATIVE_PAYLOAD, PAPER_T_ENDPOINT, Convention
-from ffct.report import shared
+from ffct.analysis.table1 import TABLE1, com_inertia_from_joint, inertia_about_joint
+from ffct.errors import InvalidMassError
+from ffct.report import shared, verdicts
 from ffct.report.context import ReportContext, SectionOutput
 from ffct.report.formatting import fmt, matrix, pct, table
 from ffct.robot import Robot
@@ -53,15 +55,39 @@ def build(ctx: ReportContext) -> SectionOutput:
                  for k in ("tip", "split", "other", "disc")]
     variants += [(f"body COM {d * 100:+.0f} cm along x", case.convention,
                   _shift_body_com(robot, d, 0.0)) for d in (0.05, -0.05)]
+    joint_reading = inertia_about_joint(("upper",))
+    variants.append(("upper-arm inertias about the joint (Table 1 read so)", case.convention,
+                     joint_reading))
     sens = []
     best = None
+    readings: dict[str, np.ndarray] = {}
     for label, conv, rob in variants:
         e = shared.case(ctx, conv, rob).error()
+        readings[label] = e.T
         dist = float(np.abs(e.T - PAPER_T_ENDPOINT).max())
         sens.append((label, *_entries(e.T), pct(e.max_deviation), fmt(dist)))
         if best is None or dist < best[1]:
             best = (label, dist)
     ctx.results["sensitivity"] = sens
+    joint_label = variants[-1][0]
+    t_joint = readings[joint_label]
+    # which entries the joint reading brings closest to Eq. (16), of every reading tried
+    closest = [name for k, name in enumerate(shared.ENTRY)
+               if all(abs(t_joint.ravel()[k] - PAPER_T_ENDPOINT.ravel()[k])
+                      <= abs(other.ravel()[k] - PAPER_T_ENDPOINT.ravel()[k])
+                      for lbl, other in readings.items() if lbl != joint_label)]
+    values = {e.name: e.value for e in TABLE1}
+    upper_com = com_inertia_from_joint(values["right upper inertia"], values["right upper mass"],
+                                       (values["right upper com x"], values["right upper com y"]))
+    try:
+        com_inertia_from_joint(values["right lower inertia"], values["right lower mass"],
+                               (values["right lower com x"], values["right lower com y"]),
+                               "the lower arm")
+        lower_note = "possible for the lower arm too"
+    except InvalidMassError as exc:
+        lower_note = str(exc)
+    band = shared.endpoint_band(ctx)
+    verdict16 = verdicts.values(t, PAPER_T_ENDPOINT, decimals=3, band=band, names=shared.ENTRY)
     whole = case.setup.error()
     full_rows = [(lbl, *[fmt(x) for x in row]) for lbl, row in zip(whole.labels, whole.T,
                                                                     strict=True)]
@@ -99,11 +125,30 @@ def build(ctx: ReportContext) -> SectionOutput:
         "acceleration, so \"task\", \"posture\" and \"passive\" coincide exactly):",
         "",
         table(["reading", *shared.ENTRY, "max abs(T-I)", "max abs(T - Eq. 16)"], sens),
+        "",
+        "**About which point are Table 1's link inertias?** We read them about each link's "
+        "centre of mass. About the joint is the other common convention, and it is "
+        f"impossible for the lower arm ({lower_note}); for the upper arm it means "
+        f"{upper_com:.4f} kg m^2 about the centre of mass (0.02 - 1.92 x (0.059^2 + "
+        f"0.002^2)) and gives T = {matrix(t_joint)}: "
+        + (f"{' and '.join(closest)} closer to Eq. (16) than any other reading tried"
+           if closest else "no entry closer to Eq. (16) than every other reading")
+        + f", T_yy further ({fmt(abs(t_joint[1, 1] - PAPER_T_ENDPOINT[1, 1]))} from 1.000 "
+        f"against {fmt(abs(diff[1, 1]))} for ours); in its worst entry it is "
+        f"{fmt(float(np.abs(t_joint - PAPER_T_ENDPOINT).max()))} from Eq. (16), against "
+        f"{fmt(abs(diff).max())} for ours.",
+        "",
+        "**How close can a reproduction from Table 1 be?** Table 1 prints its numbers to a "
+        "few digits (the upper arm's inertia 0.02 kg m^2 to one significant digit). "
+        "Moving each of its 30 numbers by half a unit of its last digit, one at a time, "
+        "moves our T by up to " + ", ".join(f"{n} {fmt(b)}" for n, b in zip(
+            shared.ENTRY, band.ravel(), strict=True))
+        + " (changes added): the model band of the verdict rule. With Eq. (16)'s own "
+        f"rounding (0.0005) that is the tolerance: {verdict16.reason}.",
     ]
-    ctx.claim("nominal T (Eq. 16)", matrix(PAPER_T_ENDPOINT, 3), matrix(t),
-              f"differs by up to {fmt(abs(diff).max(), 3)}")
+    ctx.claim("nominal T (Eq. 16)", matrix(PAPER_T_ENDPOINT, 3), matrix(t), verdict16)
     ctx.claim("T within 1% of identity, little cross coupling (Eq. 16)",
               f"max abs(T-I) = {pct(np.abs(PAPER_T_ENDPOINT - np.eye(2)).max(), 1)}",
-              f"{pct(err.max_deviation)}", "holds" if err.max_deviation < 0.01 else
-              "does not hold")
+              f"{pct(err.max_deviation)}",
+              verdicts.bound(err.max_deviation, 0.01, "max |T - I|"))
     return SectionOutput("\n".join(text))

@@ -11,6 +11,7 @@ from ffct.analysis.paper import (
     PAPER_OPS_SIMPLIFIED_TWO_ARMS,
     PAPER_VELOCITY_TERM_OPS,
 )
+from ffct.report import verdicts
 from ffct.report.context import ReportContext, SectionOutput
 from ffct.report.formatting import pct, table
 
@@ -49,7 +50,7 @@ def build(ctx: ReportContext) -> SectionOutput:
         + f" counting convention of the {len(opcount.convention_table((20,)))} tabulated "
         "(elimination, LU, Gauss-Jordan, inverse-multiply, Cholesky, with and without "
         f"reciprocal pivots) gives {full2} at any n from 1 to 60, so it is most likely an "
-        f"arithmetic slip in the paper. The simplified solve is {simp2} either way: a "
+        f"arithmetic slip in the paper (a convention outside those 20 may exist). The simplified solve is {simp2} either way: a "
         f"{n20 / simp2:.1f}x (paper: {full2 / simp2:.1f}x) saving.",
         "",
         f"**Body angular velocity terms ({extra} of {total}).** Our planar recursive forward "
@@ -66,9 +67,12 @@ def build(ctx: ReportContext) -> SectionOutput:
     for r in rows:
         if r.paper is not None and "Schur" not in r.case:
             ctx.claim(f"operations: {r.case}", str(r.paper), str(r.paper_convention),
-                      "matches" if r.matches else "differs (most likely a slip in the paper)")
+                      verdicts.count(r.paper_convention, r.paper, "operations"))
     inertial = costs["inertial"]
-    ctx.claim(f"body velocity terms: {extra} extra of {total} operations", f"{extra} / {total}",
-              f"{inertial.delta.total} / {inertial.with_velocity.ops.total} (our algorithm)",
-              "holds in substance (small share)")
+    ours_share = inertial.delta.total / inertial.with_velocity.ops.total
+    ctx.claim("body velocity terms add little to the cost (47 extra of 265 operations)",
+              f"{extra} / {total} = {pct(extra / total, 0)}",
+              f"{inertial.delta.total} / {inertial.with_velocity.ops.total} = "
+              f"{pct(ours_share, 0)} (our algorithm)",
+              verdicts.bound(ours_share, extra / total, "our share (at most the paper's)"))
     return SectionOutput("\n".join(text))

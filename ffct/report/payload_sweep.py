@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from ffct.analysis.plots import plot_curves, plot_sweep
-from ffct.report import shared
+from ffct.report import shared, verdicts
 from ffct.report.context import ReportContext, SectionOutput
 from ffct.report.formatting import figure, fmt, matrix, pct, sci, table
 
@@ -90,10 +90,9 @@ def build(ctx: ReportContext) -> SectionOutput:
     increasing = [n for n, d, *_ in trends if d == "increases"]
     light = models["point mass, arm masses x 1e-3"].max_deviation
     disc = models[f"disc, radius {conv.payload_radius * 100:g} cm"].max_deviation
-    holds_pct = bool(np.nanmax(dev) < 0.01)
     lo, hi = res.factors[0], res.factors[-1]
-    verdict = ("holds" if trend_max[0] == "decreases" and trend_fro[0] == "decreases"
-               else "holds in part" if decreasing else "does not hold")
+    within1 = verdicts.over_range(res.factors, dev < 0.01, (lo, hi), "payload factor")
+    verdict = verdicts.share({n: d == "decreases" for n, d, *_ in trends}, "entries")
     band = ("-" if math.isnan(trend_fro[2]) else
             f"between factors {trend_fro[2]:.3g} and {trend_fro[3]:.3g}")
     text = [
@@ -107,11 +106,11 @@ def build(ctx: ReportContext) -> SectionOutput:
         f"T = {matrix(res.T[-1])}.",
         "",
         f"**\"The matrix T deviates from unity by less than a percent.\"** "
-        f"{'Holds' if holds_pct else 'Does not hold'} over the whole range: max |T - I| "
+        f"Verdict: {within1.word} ({within1.reason}): max |T - I| "
         f"is at most {pct(np.nanmax(dev))}.",
         "",
         "**\"As the mass of the payload increases, the errors due to neglecting robot body "
-        f"accelerations decrease.\"** Verdict: {verdict}. The error |T - I| of each entry "
+        f"accelerations decrease.\"** Verdict: {verdict.word}. The error |T - I| of each entry "
         "at the lightest and the heaviest payload, and the factors between which 10% and "
         "90% of its change happens:",
         "",
@@ -149,8 +148,9 @@ def build(ctx: ReportContext) -> SectionOutput:
         "",
         figure(ctx, fig2c, "The moved endpoint's T against the held endpoint's response"),
     ]
-    ctx.claim("T within 1% over the payload range (Fig. 2)", "< 1%",
-              f"at most {pct(np.nanmax(dev))}", "holds" if holds_pct else "does not hold")
+    ctx.claim("T within 1% over the payload range (Fig. 2)", f"< 1% for factors {lo:g}..{hi:g}",
+              f"at most {pct(np.nanmax(dev))}",
+              within1)
     ctx.claim("errors decrease as payload mass increases (Fig. 2)", "decrease",
               f"{', '.join(decreasing) or 'none'} decrease; max abs(T-I) {trend_max[0]} "
               f"({pct(dev[0])} to {pct(dev[-1])}), norm {pct(fro[-1] / fro[0] - 1, 1)}",

@@ -8,7 +8,7 @@ from ffct.analysis.open_loop import closed_form_error, open_loop_error
 from ffct.analysis.paper import OTHER_ARM, PAPER_COOPERATIVE_PAYLOAD
 from ffct.analysis.sweeps import OpenLoopSetup
 from ffct.controllers import Controller, FullOrderController, make_controller
-from ffct.report import shared
+from ffct.report import shared, verdicts
 from ffct.report.context import ReportContext, SectionOutput
 from ffct.report.formatting import fmt, sci, table
 
@@ -41,6 +41,9 @@ def build(ctx: ReportContext) -> SectionOutput:
         ("how the other arm is held", OTHER_ARM[conv.other_arm] + " (the paper's "
          "experiment: \"the other is held stationary\", Fig. 5)",
          "; ".join(f"{k}: {v}" for k, v in OTHER_ARM.items() if k != conv.other_arm)),
+        ("link inertias of Table 1", "about each link's centre of mass", "about the joint "
+         "for the upper arms (impossible for the lower arms, whose mass alone has more "
+         "inertia about the joint than Table 1 gives; see the nominal T)"),
         ("body centre of mass", "at the body-frame origin, from which Table 1 measures "
          "the arm mounts (Table 1 gives no offset)", "moved 5 cm along x"),
         ("nominal payload (Fig. 2)", f"a {PAPER_COOPERATIVE_PAYLOAD:g} kg point mass at the "
@@ -75,9 +78,7 @@ def build(ctx: ReportContext) -> SectionOutput:
         table(["question", "our choice", "alternatives shown"], rows),
     ]
     ctx.claim("the full-order controller linearizes and decouples (T = I)", "T = I",
-              f"max abs(T - I) = {sci(full.max_deviation)}", "holds")
+              f"max abs(T - I) = {sci(full.max_deviation)}",
+              verdicts.is_zero(full.max_deviation, 1.0, what="max |T - I|"))
     return SectionOutput("\n".join(text))
 
-
-def _controller(setup: OpenLoopSetup) -> Controller:
-    return make_controller(setup.controller, setup.robot, list(setup.tasks), **setup.options)

@@ -11,11 +11,13 @@ import numpy as np
 from ffct.analysis.open_loop import OpenLoopError
 from ffct.analysis.paper import PAPER_ROBOT, Convention, PaperCase, paper_case
 from ffct.analysis.sweeps import OpenLoopSetup, SweepResult, default_factors, mass_sweep
+from ffct.analysis.table1 import printed_precision_band
 from ffct.catalog import load
 from ffct.report.context import ReportContext
 from ffct.robot import Robot
 
-__all__ = ["ENTRY", "case", "cross_response", "nominal", "planar_robot", "sweep", "sweep_full"]
+__all__ = ["ENTRY", "case", "cross_response", "endpoint_band", "nominal", "planar_robot", "sweep",
+           "sweep_full"]
 
 #: Names of the 2 x 2 T's entries, row by row.
 ENTRY = ("T_xx", "T_xy", "T_yx", "T_yy")
@@ -40,6 +42,20 @@ def nominal(ctx: ReportContext) -> tuple[PaperCase, OpenLoopError]:
         c = case(ctx)
         ctx.results["nominal"] = (c, c.error())
     return ctx.results["nominal"]  # type: ignore[return-value]
+
+
+def endpoint_band(ctx: ReportContext) -> np.ndarray:
+    """The nominal T's model band (2 x 2): what Table 1's printed precision can move.
+
+    :func:`ffct.analysis.table1.printed_precision_band` of the moved endpoint's T
+    under the report's convention; the tolerance of the ``values`` verdict rule for
+    Eq. (16) and the numbers taken from it.
+    """
+    if "band_endpoint" not in ctx.results:
+        conv = nominal(ctx)[0].convention
+        ctx.results["band_endpoint"] = printed_precision_band(
+            lambda robot: paper_case(conv, robot).error().T)
+    return ctx.results["band_endpoint"]  # type: ignore[return-value]
 
 
 def sweep_full(ctx: ReportContext, setup: OpenLoopSetup, parameter: str,

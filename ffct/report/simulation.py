@@ -29,6 +29,7 @@ from ffct.analysis.paper import (
     PAPER_VISION_RESOLUTION,
     paper_imperfections,
 )
+from ffct.report import verdicts
 from ffct.report.context import ReportContext, SectionOutput
 from ffct.report.formatting import fmt, table
 from ffct.simulation import plots
@@ -83,6 +84,12 @@ def paper_experiment(name: str, robot: str, duration: float) -> PaperExperiment:
     return PaperExperiment(compare_model_errors(name, robot, duration), noisy)
 
 
+def _less_than_mass_error(cmp: ModelErrorComparison) -> verdicts.Verdict:
+    """The paper's closed-loop claim on one comparison, by the ``less`` rule."""
+    return verdicts.less(cmp.simplification_effect, cmp.mass_error_effect,
+                         "simplification effect [m]", "the 1% mass error's")
+
+
 def build(ctx: ReportContext) -> SectionOutput:
     """Both experiments: tables of errors, the figures and the closed-loop claims."""
     duration = 4.0 if ctx.fast else 10.0
@@ -112,19 +119,21 @@ def _endpoint(ctx: ReportContext, duration: float) -> tuple[list[str], list[Path
                      *(fmt(1e3 * axes[a].peak_to_peak, 4) for a in "xy")])
     p2p = {c: [noisy[c].metrics.position[moving][a].peak_to_peak for a in "xy"]
            for c in noisy}
-    alike = max(abs(p2p["full"][i] - p2p["simplified"][i]) / max(p2p["full"][i], 1e-12)
-                for i in range(2))
     ctx.claim("simplified closed-loop error below a 1% mass error's (abstract, "
               "conclusions)", "less than 1% mass uncertainty",
               f"{fmt(1e3 * cmp.simplification_effect, 4)} mm vs "
               f"{fmt(1e3 * cmp.mass_error_effect, 4)} mm",
-              "holds" if cmp.holds else "does not hold")
+              _less_than_mass_error(cmp))
     ctx.claim(f"full-order and simplified indistinguishable, errors ~{paper_p2p:g} mm p-p "
               "from springs and sensing (Fig. 7)", f"about {paper_p2p:g} mm peak to peak, "
               "identical",
               f"p-p x {fmt(1e3 * p2p['full'][0], 3)} / {fmt(1e3 * p2p['simplified'][0], 3)} mm,"
               f" y {fmt(1e3 * p2p['full'][1], 3)} / {fmt(1e3 * p2p['simplified'][1], 3)} mm",
-              "holds" if alike < 0.05 and 1e-3 < max(p2p["full"]) < 2e-2 else "differs")
+              verdicts.combine(
+                  magnitude=verdicts.about(1e3 * max(p2p["full"]), paper_p2p,
+                                           ["largest p-p [mm]"]),
+                  alike=verdicts.alike(p2p["full"], p2p["simplified"], PAPER_VISION_RESOLUTION,
+                                       "p-p errors x, y [m]")))
     text = [
         "The endpoint experiment (Figs. 5-7) on the Table 1 robot: the left endpoint holds "
         f"its start point, the right one follows a circle of radius "
@@ -141,8 +150,7 @@ def _endpoint(ctx: ReportContext, duration: float) -> tuple[list[str], list[Path
         f"- **The paper's claim, quantified.** Neglecting body acceleration moves the error "
         f"trajectory by at most {fmt(1e3 * cmp.simplification_effect, 4)} mm; a model whose "
         f"masses are all 1% too large moves it by {fmt(1e3 * cmp.mass_error_effect, 4)} mm. "
-        f"The simplification is {'smaller' if cmp.holds else 'NOT smaller'}, as the paper "
-        "says.",
+        f"The simplification is {'smaller, as the paper says' if cmp.holds else 'NOT smaller, unlike what the paper says'}.",
         f"- **With the paper's imperfections** (body position sensed on a {grid} grid, "
         f"joint springs {paper_imp.spring:g} N m/rad and friction), both controllers show "
         f"millimetre errors, peak to peak {fmt(1e3 * p2p['full'][0], 3)} mm (x) and "
@@ -179,13 +187,13 @@ def _endpoint(ctx: ReportContext, duration: float) -> tuple[list[str], list[Path
             f"{fmt(1e3 * dual.simplified_error, 4)} mm; simplification effect "
             f"{fmt(1e3 * dual.simplification_effect, 4)} mm against "
             f"{fmt(1e3 * dual.mass_error_effect, 4)} mm for a 1% mass error "
-            f"({'holds' if dual.holds else 'does not hold'}).",
+            f"({_less_than_mass_error(dual).word}).",
         ]
         ctx.claim("simplification below a 1% mass error, 3D two-arm robot (our "
                   "extension)", "(not in the paper)",
                   f"{fmt(1e3 * dual.simplification_effect, 4)} mm vs "
                   f"{fmt(1e3 * dual.mass_error_effect, 4)} mm",
-                  "holds" if dual.holds else "does not hold")
+                  _less_than_mass_error(dual))
     return text, files
 
 
@@ -209,10 +217,10 @@ def _cooperative(ctx: ReportContext, duration: float) -> tuple[list[str], list[P
     alike = max(abs(p2p["full"][i] - p2p["simplified"][i]) / max(p2p["full"][i], 1e-12)
                 for i in range(2))
     paper_p2p = PAPER_FIG10_PEAK_TO_PEAK
-    same_order = all(p / 3 < ours < 3 * p for p, ours in zip(paper_p2p, p2p["full"],
-                                                              strict=True))
-    verdict = ("holds" if alike < 0.05 and same_order else
-               "holds in part (identical, other magnitude)" if alike < 0.05 else "differs")
+    verdict = verdicts.combine(
+        magnitude=verdicts.about(p2p["full"], paper_p2p, ["p-p x [m]", "p-p y [m]"]),
+        alike=verdicts.alike(p2p["full"], p2p["simplified"], PAPER_VISION_RESOLUTION,
+                             "p-p errors x, y [m]"))
     px, py = (f"{1e3 * p:g}" for p in paper_p2p)
     ctx.claim(f"cooperative: simplified indistinguishable from full-order, errors ~{px} mm (x) "
               f"and ~{py} mm (y) p-p from the vision sensor (Fig. 10)",
@@ -224,7 +232,7 @@ def _cooperative(ctx: ReportContext, duration: float) -> tuple[list[str], list[P
               "less than 1% mass uncertainty",
               f"{fmt(1e3 * cmp.simplification_effect, 4)} mm vs "
               f"{fmt(1e3 * cmp.mass_error_effect, 4)} mm",
-              "holds" if cmp.holds else "does not hold")
+              _less_than_mass_error(cmp))
     text = [
         "The cooperative experiment (Figs. 8-10): both endpoints hold the "
         f"{PAPER_OBJECT_MASS:g} kg object (point grasps, the conventions of the cooperative "
@@ -239,7 +247,7 @@ def _cooperative(ctx: ReportContext, duration: float) -> tuple[list[str], list[P
         f"- Neglecting body acceleration moves the object's error trajectory by at most "
         f"{fmt(1e3 * cmp.simplification_effect, 4)} mm, a 1% mass error by "
         f"{fmt(1e3 * cmp.mass_error_effect, 4)} mm "
-        f"({'holds' if cmp.holds else 'does not hold'}).",
+        f"({_less_than_mass_error(cmp).word}).",
         f"- With the sensing grid and springs, the full-order and simplified controllers' "
         f"peak-to-peak errors differ by {fmt(100 * alike, 2)}% at most: x "
         f"{fmt(1e3 * p2p['full'][0], 3)} mm and y {fmt(1e3 * p2p['full'][1], 3)} mm, against the "
@@ -259,10 +267,10 @@ def _cooperative(ctx: ReportContext, duration: float) -> tuple[list[str], list[P
             f"mm, simplified {fmt(1e3 * dual.simplified_error, 4)} mm; simplification effect "
             f"{fmt(1e3 * dual.simplification_effect, 4)} mm against "
             f"{fmt(1e3 * dual.mass_error_effect, 4)} mm for a 1% mass error "
-            f"({'holds' if dual.holds else 'does not hold'}).")
+            f"({_less_than_mass_error(dual).word}).")
         ctx.claim("cooperative: simplification below a 1% mass error, 3D two-arm robot "
                   "(our extension)", "(not in the paper)",
                   f"{fmt(1e3 * dual.simplification_effect, 4)} mm vs "
                   f"{fmt(1e3 * dual.mass_error_effect, 4)} mm",
-                  "holds" if dual.holds else "does not hold")
+                  _less_than_mass_error(dual))
     return text, files

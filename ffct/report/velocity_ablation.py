@@ -7,7 +7,7 @@ import numpy as np
 from ffct.analysis import opcount
 from ffct.analysis.paper import PAPER_DYNAMICS_OPS, PAPER_VELOCITY_TERM_OPS
 from ffct.analysis.plots import plot_curves
-from ffct.report import shared
+from ffct.report import shared, verdicts
 from ffct.report.context import ReportContext, SectionOutput
 from ffct.report.formatting import figure, sci, table
 
@@ -46,6 +46,9 @@ def build(ctx: ReportContext) -> SectionOutput:
                       logy=True, title=f"f_NL of the moved endpoint, body turning at {w0:g} "
                                        "rad/s")
     cost = opcount.velocity_term_cost()
+    kept = float(np.linalg.norm(values[w0][0].f_nl))
+    dropped = float(np.linalg.norm(values[w0][1].f_nl))
+    verdict = verdicts.is_zero(kept, dropped, what="|f_NL| with body velocity kept")
     text = [
         "The robot at the paper's configuration, its body turning at a rate w with the "
         "arms at rest relative to it; f_NL of the moved endpoint (Eq. 14) for the "
@@ -59,7 +62,8 @@ def build(ctx: ReportContext) -> SectionOutput:
         figure(ctx, fig, f"abs(f_NL) against the body factor at w = {w0:g} rad/s"),
         "",
         "**\"Components of f_NL are zero if the robot body's angular velocity is accounted "
-        "for.\"** Holds in the limit the paper's argument assumes: with body velocity kept, "
+        f"for.\"** Verdict: {verdict.word} ({verdict.reason}) at w = {w0:g} rad/s. It holds "
+        "in the limit the paper's argument assumes: with body velocity kept, "
         f"f_NL vanishes as the body grows heavy ({sci(nk[0])} m/s^2 at factor "
         f"{keep_sweep.factors[0]:g}, {sci(nk[-1])} at {keep_sweep.factors[-1]:g}) and is "
         f"{sci(np.linalg.norm(values[w0][0].f_nl))} m/s^2 at the nominal masses (the body's "
@@ -71,9 +75,8 @@ def build(ctx: ReportContext) -> SectionOutput:
         f"kinematics and inverse dynamics (the paper: {PAPER_VELOCITY_TERM_OPS} of "
         f"{PAPER_DYNAMICS_OPS}; see the operation counts).",
     ]
-    ratio = float(np.linalg.norm(values[w0][1].f_nl) / np.linalg.norm(values[w0][0].f_nl))
     ctx.claim("body velocity terms vital: f_NL ~ 0 only if kept", "f_NL = 0 when kept",
-              f"at w = {w0:g} rad/s: {sci(np.linalg.norm(values[w0][0].f_nl))} kept vs "
-              f"{sci(np.linalg.norm(values[w0][1].f_nl))} neglected ({ratio:.0f}x)",
-              "holds" if ratio > 10 else "holds in part")
+              f"at w = {w0:g} rad/s: {sci(kept)} kept vs {sci(dropped)} neglected "
+              f"({dropped / kept:.0f}x)",
+              verdict)
     return SectionOutput("\n".join(text), (fig,))
