@@ -69,8 +69,9 @@ def test_claims_summary_has_a_verdict_for_each_claim(fast_report):
     summary = text.split("## Claims checked", 1)[1].split("\n## ", 1)[0]
     rows = [r for r in summary.splitlines() if re.match(r"\| \d+ \|", r)]
     assert len(rows) >= 12
-    assert all(r.rstrip().endswith("** |") for r in rows)
+    assert all(re.search(r"\| \*\*(holds|holds in part|differs)\*\* \| [^|]", r) for r in rows)
     assert any("T within 3%" in r and "holds in part" in r for r in rows)
+    assert "**How verdicts are decided.**" in summary
 
 
 def test_a_section_is_a_build_function_and_one_entry(tmp_path):

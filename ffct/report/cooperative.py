@@ -17,11 +17,11 @@ from ffct.analysis.paper import (
     PAPER_T_COOPERATIVE,
     paper_cooperative_system,
 )
+from ffct.analysis.table1 import printed_precision_band
 from ffct.controllers.cooperative import (
     CooperativeFullOrderController,
     CooperativeSimplifiedController,
 )
-from ffct.analysis.table1 import printed_precision_band
 from ffct.objects import CooperativeSystem
 from ffct.report import verdicts
 from ffct.report.context import ReportContext, SectionOutput

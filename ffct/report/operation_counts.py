@@ -50,7 +50,8 @@ def build(ctx: ReportContext) -> SectionOutput:
         + f" counting convention of the {len(opcount.convention_table((20,)))} tabulated "
         "(elimination, LU, Gauss-Jordan, inverse-multiply, Cholesky, with and without "
         f"reciprocal pivots) gives {full2} at any n from 1 to 60, so it is most likely an "
-        f"arithmetic slip in the paper (a convention outside those 20 may exist). The simplified solve is {simp2} either way: a "
+        "arithmetic slip in the paper (a convention outside those 20 may exist). The "
+        f"simplified solve is {simp2} either way: a "
         f"{n20 / simp2:.1f}x (paper: {full2 / simp2:.1f}x) saving.",
         "",
         f"**Body angular velocity terms ({extra} of {total}).** Our planar recursive forward "

@@ -12,12 +12,13 @@ from ffct.analysis.open_loop import OpenLoopError
 from ffct.analysis.paper import PAPER_ROBOT, Convention, PaperCase, paper_case
 from ffct.analysis.sweeps import OpenLoopSetup, SweepResult, default_factors, mass_sweep
 from ffct.analysis.table1 import printed_precision_band
+from ffct.analysis.thrusters import THRUST, thrust_experiment
 from ffct.catalog import load
 from ffct.report.context import ReportContext
 from ffct.robot import Robot
 
 __all__ = ["ENTRY", "case", "cross_response", "endpoint_band", "nominal", "planar_robot", "sweep",
-           "sweep_full"]
+           "sweep_full", "thrust_runs"]
 
 #: Names of the 2 x 2 T's entries, row by row.
 ENTRY = ("T_xx", "T_xy", "T_yx", "T_yy")
@@ -56,6 +57,15 @@ def endpoint_band(ctx: ReportContext) -> np.ndarray:
         ctx.results["band_endpoint"] = printed_precision_band(
             lambda robot: paper_case(conv, robot).error().T)
     return ctx.results["band_endpoint"]  # type: ignore[return-value]
+
+
+def thrust_runs(ctx: ReportContext) -> dict[str, object]:
+    """The endpoint experiment under the report's thrust, each way of handling it, once."""
+    if "thrust_runs" not in ctx.results:
+        duration = 4.0 if ctx.fast else 10.0
+        ctx.log(f"  simulating the thrust experiment ({duration:g} s runs)")
+        ctx.results["thrust_runs"] = thrust_experiment(PAPER_ROBOT, THRUST, duration)
+    return ctx.results["thrust_runs"]  # type: ignore[return-value]
 
 
 def sweep_full(ctx: ReportContext, setup: OpenLoopSetup, parameter: str,

@@ -150,7 +150,9 @@ def _endpoint(ctx: ReportContext, duration: float) -> tuple[list[str], list[Path
         f"- **The paper's claim, quantified.** Neglecting body acceleration moves the error "
         f"trajectory by at most {fmt(1e3 * cmp.simplification_effect, 4)} mm; a model whose "
         f"masses are all 1% too large moves it by {fmt(1e3 * cmp.mass_error_effect, 4)} mm. "
-        f"The simplification is {'smaller, as the paper says' if cmp.holds else 'NOT smaller, unlike what the paper says'}.",
+        "The simplification is "
+        + ("smaller, as the paper says." if cmp.holds else "NOT smaller, unlike the paper's "
+           "claim."),
         f"- **With the paper's imperfections** (body position sensed on a {grid} grid, "
         f"joint springs {paper_imp.spring:g} N m/rad and friction), both controllers show "
         f"millimetre errors, peak to peak {fmt(1e3 * p2p['full'][0], 3)} mm (x) and "

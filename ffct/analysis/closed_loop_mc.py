@@ -1,0 +1,209 @@
+"""Closed-loop Monte Carlo: the simplification against a per-link random 1% model error.
+
+The paper's claim (abstract, conclusions): neglecting body accelerations costs less
+than "uncertainties in mass distribution (1%)". A uniform +1% on every mass is a pure
+gain change (T = 1.01 I); real uncertainty differs link by link. Each sample draws
+
+- for every link (the body and each arm link), a mass factor and an independent
+  rotational-inertia factor ``1 + eps``, ``eps ~ N(0, sigma)`` (normal, sigma = 1%),
+  centres of mass kept: the model of the "full order with mass error" controller;
+- a sensing-noise seed: the body position and every velocity reach the controllers
+  with white noise (:data:`NOISE`: the ``noise`` preset of
+  :mod:`ffct.simulation.imperfections`, 1 mm and 0.002 per sample), the same noise
+  sequence for the sample's three runs;
+
+and simulates the endpoint experiment (Figs. 5-7, :func:`ffct.analysis.experiments.run_endpoint`)
+three times: the full-order controller on the exact model (A), the simplified one on
+the exact model (B), and the full-order one on the perturbed model (C). Per sample:
+the largest error of each run, and the two effects, ``d_simp = dev(B, A)`` (what the
+simplification changes) and ``d_mass = dev(C, A)`` (what the model error changes),
+:func:`~ffct.analysis.experiments.trajectory_deviation`.
+
+Samples are drawn up front from one seed and run in chunks on any
+:class:`ffct.executor.Executor` (processes, Dask); results do not depend on it.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from ffct.analysis.experiments import named_controller, run_endpoint, trajectory_deviation
+from ffct.catalog import load
+from ffct.errors import AnalysisError, InvalidMassError
+from ffct.executor import Progress, as_executor
+from ffct.robot import Robot
+from ffct.simulation.imperfections import PRESETS, Imperfections
+
+__all__ = ["NOISE", "ClosedLoopMonteCarlo", "closed_loop_monte_carlo", "draw_link_factors",
+           "perturbed_links"]
+
+#: Sensing noise of every run (the ``noise`` preset; the seed is the sample's).
+NOISE: Imperfections = PRESETS["noise"]
+#: Columns of :attr:`ClosedLoopMonteCarlo.table`.
+COLUMNS = ("error_full", "error_simplified", "error_mass_error", "d_simplification",
+           "d_mass_error")
+
+
+def perturbed_links(robot: Robot, mass_factors: np.ndarray,
+                    inertia_factors: np.ndarray) -> Robot:
+    """The robot with each link's mass and rotational inertia scaled separately.
+
+    Link ``j`` (the inertia carried by joint ``j``, the body first) gets mass x
+    ``mass_factors[j - 1]`` and rotational inertia about its centre of mass x
+    ``inertia_factors[j - 1]``; centres of mass are kept.
+
+    Raises:
+        InvalidMassError: Wrong number of factors, or a non-positive one.
+    """
+    model = robot.model.copy()
+    n = model.njoints - 1
+    mf, jf = np.asarray(mass_factors, float), np.asarray(inertia_factors, float)
+    if mf.shape != (n,) or jf.shape != (n,) or not (np.all(mf > 0) and np.all(jf > 0)):
+        raise InvalidMassError(f"need {n} positive mass and {n} positive inertia factors "
+                               f"(one per link), got {mf!r} and {jf!r}")
+    for j in range(1, model.njoints):
+        link = model.inertias[j]
+        model.inertias[j] = pin.Inertia(link.mass * mf[j - 1], link.lever.copy(),
+                                        link.inertia * jf[j - 1])
+    return Robot(model, robot.base, name=robot.name, endpoints=robot.endpoints,
+                 source=robot.source, gravity=robot.gravity)
+
+
+def draw_link_factors(n_links: int, samples: int, sigma: float, seed: int
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mass factors, inertia factors (samples, n_links) and noise seeds (samples,).
+
+    ``1 + N(0, sigma)`` each, independent, from ``numpy.random.default_rng(seed)``:
+    first every mass factor, then every inertia factor, then the seeds.
+    """
+    rng = np.random.default_rng(seed)
+    mass = 1.0 + sigma * rng.standard_normal((samples, n_links))
+    inertia = 1.0 + sigma * rng.standard_normal((samples, n_links))
+    seeds = rng.integers(0, 2**31 - 1, samples)
+    return mass, inertia, seeds
+
+
+@dataclass(frozen=True)
+class _Chunk:
+    robot: str
+    duration: float
+    noise: Imperfections
+    indices: tuple[int, ...]
+    mass: np.ndarray
+    inertia: np.ndarray
+    seeds: tuple[int, ...]
+
+
+def _run_chunk(item: _Chunk) -> np.ndarray:
+    """(p, 5): the :data:`COLUMNS` of each sample of a chunk [m]."""
+    robot = load(item.robot)
+    out = np.empty((len(item.indices), len(COLUMNS)))
+    full, simplified = named_controller("full"), named_controller("simplified")
+    for k, seed in enumerate(item.seeds):
+        imp = replace(item.noise, seed=int(seed))
+        model = perturbed_links(robot, item.mass[k], item.inertia[k])
+        a = run_endpoint(robot, full, duration=item.duration, imperfections=imp)
+        b = run_endpoint(robot, simplified, duration=item.duration, imperfections=imp)
+        c = run_endpoint(robot, full, model=model, duration=item.duration, imperfections=imp)
+        out[k] = (a.max_error(), b.max_error(), c.max_error(), trajectory_deviation(b, a),
+                  trajectory_deviation(c, a))
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class ClosedLoopMonteCarlo:
+    """The closed-loop Monte Carlo's samples and results (see the module docstring).
+
+    Attributes:
+        robot: Catalog name of the robot.
+        mass_factors: Per-link model mass factors, (n, links).
+        inertia_factors: Per-link model inertia factors, (n, links).
+        seeds: Sensing-noise seed of each sample, (n,).
+        table: Per sample, the :data:`COLUMNS` [m], (n, 5).
+        sigma: Relative standard deviation of the factors.
+        seed: The seed of the draw.
+        duration: Simulated time per run [s].
+        noise: The sensing noise (seed aside).
+    """
+
+    robot: str
+    mass_factors: np.ndarray
+    inertia_factors: np.ndarray
+    seeds: np.ndarray
+    table: np.ndarray
+    sigma: float
+    seed: int
+    duration: float
+    noise: Imperfections
+
+    def __len__(self) -> int:
+        return len(self.seeds)
+
+    def column(self, name: str) -> np.ndarray:
+        """One column of :attr:`table` [m].
+
+        Raises:
+            AnalysisError: Unknown column (the message lists them).
+        """
+        if name not in COLUMNS:
+            raise AnalysisError(f"unknown column {name!r}; columns are: {', '.join(COLUMNS)}")
+        return self.table[:, COLUMNS.index(name)]
+
+    @property
+    def simplification_smaller(self) -> int:
+        """Samples where the simplification moves the error less than the model error."""
+        return int(np.sum(self.column("d_simplification") < self.column("d_mass_error")))
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write one row per sample: seed, factors, results [m]."""
+        path = Path(path)
+        links = self.mass_factors.shape[1]
+        with path.open("w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["sample", "noise_seed", *(f"mass_factor_{j}" for j in range(links)),
+                        *(f"inertia_factor_{j}" for j in range(links)),
+                        *(f"{c} [m]" for c in COLUMNS)])
+            for i in range(len(self)):
+                w.writerow([i, int(self.seeds[i]), *self.mass_factors[i], *self.inertia_factors[i],
+                            *self.table[i]])
+        return path
+
+
+def closed_loop_monte_carlo(robot: str = "planar-two-arm", samples: int = 1000, *,
+                            sigma: float = 0.01, seed: int = 0, duration: float = 5.0,
+                            noise: Imperfections = NOISE, executor: object = None,
+                            progress: Progress | None = None,
+                            chunk_size: int = 4) -> ClosedLoopMonteCarlo:
+    """Run the closed-loop Monte Carlo (three endpoint runs per sample).
+
+    Args:
+        robot: A catalog robot name (workers load it by name).
+        samples: Number of samples.
+        sigma: Relative standard deviation of each link's mass and inertia factor.
+        seed: Seed of the draw (factors and noise seeds).
+        duration: Simulated time per run [s] (errors count after 2 s).
+        noise: Sensing imperfections (their seed is replaced by the sample's).
+        executor: Anything :func:`ffct.executor.as_executor` accepts.
+        progress: ``progress(done_chunks, total_chunks)``.
+        chunk_size: Samples per work item.
+
+    Raises:
+        AnalysisError: Non-positive samples or chunk size, or sigma outside [0, 0.2].
+    """
+    if samples < 1 or chunk_size < 1 or not 0 <= sigma <= 0.2:
+        raise AnalysisError(f"need samples >= 1, chunk_size >= 1 and 0 <= sigma <= 0.2, got "
+                            f"{samples}, {chunk_size}, {sigma}")
+    n_links = load(robot).model.njoints - 1
+    mass, inertia, seeds = draw_link_factors(n_links, samples, sigma, seed)
+    items = [_Chunk(robot, float(duration), noise, tuple(range(i, min(i + chunk_size, samples))),
+                    mass[i:i + chunk_size], inertia[i:i + chunk_size],
+                    tuple(int(s) for s in seeds[i:i + chunk_size]))
+             for i in range(0, samples, chunk_size)]
+    parts = as_executor(executor).map(_run_chunk, items, progress)
+    return ClosedLoopMonteCarlo(robot, mass, inertia, seeds, np.concatenate(parts), float(sigma),
+                                int(seed), float(duration), noise)

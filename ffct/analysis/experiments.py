@@ -1,0 +1,141 @@
+"""Closed-loop runs of the endpoint experiment with any controller, model and thrust.
+
+:mod:`ffct.simulation.scenarios` runs the paper's experiments with the controllers
+it names. The analyses need more: a controller built on a model perturbed link by
+link, a controller that is not one of ffct's (the generalized-Jacobian one), extra
+inputs per control step (a known body acceleration, Eq. 13; a commanded momentum
+rate, Eqs. 7-8) and a thrust on the plant's body. :func:`run_endpoint` takes the
+scenario's plant, references, monitors and start state (so the experiment is the
+same one) and replaces the rest.
+
+A controller factory is ``factory(model_robot, tasks) -> controller``: anything with
+``compute(q, v, a_des, **kwargs) -> ControlResult``, ``tasks`` and ``task_state``
+(:class:`~ffct.feedback.Tracker`'s needs).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ffct.controllers import make_controller
+from ffct.controllers.base import ControlResult
+from ffct.feedback import Tracker
+from ffct.robot import Robot
+from ffct.simulation.imperfections import Imperfections
+from ffct.simulation.scenarios import scenario
+from ffct.simulation.scenarios.endpoint import endpoint_tasks, load_robot
+from ffct.simulation.scenarios.paper import paper_pd, paper_settings
+from ffct.simulation.simulator import Metrics, SimulationLog, Simulator, compute_metrics
+from ffct.tasks import EndpointTask
+
+__all__ = ["ControllerFactory", "EndpointRun", "named_controller", "run_endpoint",
+           "trajectory_deviation"]
+
+#: ``factory(model_robot, tasks) -> controller`` (see the module docstring).
+ControllerFactory = Callable[[Robot, list[EndpointTask]], object]
+#: ``inputs(t, q_measured, v_measured) -> {name: array}``: extra inputs to ``compute``.
+StepInputs = Callable[[float, np.ndarray, np.ndarray], Mapping[str, np.ndarray]]
+#: ``wrench(t) -> body wrench`` on the plant (body frame; planar (fx, fy, mz)).
+BodyWrench = Callable[[float], np.ndarray]
+
+
+@dataclass(frozen=True)
+class named_controller:  # noqa: N801 - used like a function: named_controller("full")
+    """A picklable factory for a controller of :data:`ffct.controllers.CONTROLLERS`.
+
+    Attributes:
+        name: Controller name (``make_controller``'s).
+        options: Its keyword arguments.
+    """
+
+    name: str
+    options: Mapping[str, object] = field(default_factory=dict)
+
+    def __call__(self, robot: Robot, tasks: list[EndpointTask]) -> object:
+        """Build the controller on ``robot``."""
+        return make_controller(self.name, robot, tasks, **dict(self.options))
+
+
+@dataclass(frozen=True)
+class EndpointRun:
+    """One closed-loop run of the endpoint experiment.
+
+    Attributes:
+        log: What the simulator recorded.
+        metrics: Its summary (after the scenario's settling time).
+        label: Free text (controller and model).
+    """
+
+    log: SimulationLog
+    metrics: Metrics
+    label: str
+
+    @property
+    def moving_label(self) -> str:
+        """The monitor of the circling endpoint (the last one)."""
+        return self.log.labels[-1]
+
+    def error(self) -> np.ndarray:
+        """Position error of the circling endpoint after settling [m], (N, 3)."""
+        window = self.log.t >= self.metrics.settle - 1e-12
+        return self.log.position_error[window, -1]
+
+    def max_error(self) -> float:
+        """Largest position error of the circling endpoint on any axis after settling [m]."""
+        return float(np.abs(self.error()).max())
+
+
+def run_endpoint(robot: str | Robot, factory: ControllerFactory, *,
+                 model: Robot | None = None, duration: float = 10.0,
+                 imperfections: Imperfections | None = None,
+                 inputs: StepInputs | None = None, body_wrench: BodyWrench | None = None,
+                 label: str = "") -> EndpointRun:
+    """Simulate the endpoint experiment (Figs. 5-7) on ``robot`` with a chosen controller.
+
+    Args:
+        robot: The true robot (catalog name or :class:`Robot`).
+        factory: Builds the controller from the model robot and the endpoint tasks.
+        model: The controller's model of the robot (default the true one).
+        duration: Simulated time [s]; the paper's timing otherwise (1 kHz RK4 physics,
+            60 Hz control, Kp = 100, Kv = 22).
+        imperfections: Sensing, springs, ... (its ``mass_error`` is ignored: pass
+            ``model`` instead).
+        inputs: Extra inputs to ``compute`` each control step, from the measured state.
+        body_wrench: Thrust on the plant's body, a function of time (body frame).
+        label: Recorded in the log.
+
+    Raises:
+        ConfigurationError: As :meth:`ffct.simulation.scenarios.Scenario.run`.
+    """
+    truth = load_robot(robot)
+    imp = imperfections or Imperfections()
+    setup = scenario("endpoint").build(truth, "full", Imperfections(seed=imp.seed), paper_pd())
+    controller = factory(model if model is not None else truth, endpoint_tasks(truth))
+    tracker = Tracker(controller, setup.tracker.references, paper_pd())  # type: ignore[arg-type]
+    if inputs is None:
+        control = tracker.step
+    else:
+        def control(t: float, q: np.ndarray, v: np.ndarray) -> ControlResult:
+            return tracker.step(t, q, v, **inputs(t, q, v))
+    wrench = None if body_wrench is None else (lambda t, _result: body_wrench(t))
+    sim = Simulator(setup.plant, control, setup.monitors, imp, body_wrench=wrench,
+                    passive=setup.passive)
+    start = time.perf_counter()
+    log = sim.run(setup.q0, setup.v0, paper_settings(duration),
+                  meta={"scenario": "endpoint", "robot": truth.name, "label": label})
+    metrics = compute_metrics(log, min(setup.settle, duration / 2), time.perf_counter() - start)
+    return EndpointRun(log, metrics, label)
+
+
+def trajectory_deviation(a: EndpointRun, b: EndpointRun) -> float:
+    """Largest difference of two runs' error trajectories, any axis, after settling [m].
+
+    How far one model (or controller) moves the circling endpoint's error from the
+    other's, sample by sample: the measure of
+    :meth:`ffct.simulation.scenarios.Scenario.compare_model_errors`.
+    """
+    return float(np.abs(a.error() - b.error()).max())
