@@ -30,6 +30,7 @@ from ffct.analysis.paper import (
     paper_imperfections,
 )
 from ffct.report import verdicts
+from ffct.report.measured import measure_runs
 from ffct.report.context import ReportContext, SectionOutput
 from ffct.report.formatting import fmt, table
 from ffct.simulation import plots
@@ -119,21 +120,27 @@ def _endpoint(ctx: ReportContext, duration: float) -> tuple[list[str], list[Path
                      *(fmt(1e3 * axes[a].peak_to_peak, 4) for a in "xy")])
     p2p = {c: [noisy[c].metrics.position[moving][a].peak_to_peak for a in "xy"]
            for c in noisy}
+    seen = measure_runs(ctx, {"full-order": noisy["full"], "simplified": noisy["simplified"]},
+                        ["right_tip"], moving, "fig7_endpoint_errors_measured.png",
+                        "Fig. 7, right endpoint")
+    files.append(seen.figure)
+    m_full, m_simp = seen.peak_to_peak["full-order"], seen.peak_to_peak["simplified"]
     ctx.claim("simplified closed-loop error below a 1% mass error's (abstract, "
               "conclusions)", "less than 1% mass uncertainty",
               f"{fmt(1e3 * cmp.simplification_effect, 4)} mm vs "
               f"{fmt(1e3 * cmp.mass_error_effect, 4)} mm",
               _less_than_mass_error(cmp))
     ctx.claim(f"full-order and simplified indistinguishable, errors ~{paper_p2p:g} mm p-p "
-              "from springs and sensing (Fig. 7)", f"about {paper_p2p:g} mm peak to peak, "
-              "identical",
-              f"p-p x {fmt(1e3 * p2p['full'][0], 3)} / {fmt(1e3 * p2p['simplified'][0], 3)} mm,"
-              f" y {fmt(1e3 * p2p['full'][1], 3)} / {fmt(1e3 * p2p['simplified'][1], 3)} mm",
+              "from springs and sensing (Fig. 7), as the camera measures them",
+              f"about {paper_p2p:g} mm peak to peak, identical",
+              f"measured p-p x {fmt(1e3 * m_full[0], 2)} / {fmt(1e3 * m_simp[0], 2)} mm, "
+              f"y {fmt(1e3 * m_full[1], 2)} / {fmt(1e3 * m_simp[1], 2)} mm (true x "
+              f"{fmt(1e3 * p2p['full'][0], 2)}, y {fmt(1e3 * p2p['full'][1], 2)})",
               verdicts.combine(
-                  magnitude=verdicts.about(1e3 * max(p2p["full"]), paper_p2p,
-                                           ["largest p-p [mm]"]),
-                  alike=verdicts.alike(p2p["full"], p2p["simplified"], PAPER_VISION_RESOLUTION,
-                                       "p-p errors x, y [m]")))
+                  magnitude=verdicts.about(1e3 * m_full, [paper_p2p, paper_p2p],
+                                           ["measured p-p x [mm]", "measured p-p y [mm]"]),
+                  alike=verdicts.alike(m_full, m_simp, PAPER_VISION_RESOLUTION,
+                                       "measured p-p x, y [m]")))
     text = [
         "The endpoint experiment (Figs. 5-7) on the Table 1 robot: the left endpoint holds "
         f"its start point, the right one follows a circle of radius "
@@ -166,6 +173,8 @@ def _endpoint(ctx: ReportContext, duration: float) -> tuple[list[str], list[Path
         "`fig6_endpoint_tracking.png` (commanded dotted, actual solid, body path), "
         "`fig7_endpoint_errors.png` (errors side by side, with imperfections) and "
         "`fig7_endpoint_errors_exact.png` (exact models).",
+        "",
+        seen.text,
     ]
     if not ctx.fast:
         ctx.log("  control-rate study and the 3D analogue")
@@ -218,17 +227,23 @@ def _cooperative(ctx: ReportContext, duration: float) -> tuple[list[str], list[P
     p2p = {c: [noisy[c].metrics.position[label][a].peak_to_peak for a in "xy"] for c in noisy}
     alike = max(abs(p2p["full"][i] - p2p["simplified"][i]) / max(p2p["full"][i], 1e-12)
                 for i in range(2))
+    seen = measure_runs(ctx, {"full-order": noisy["full"], "simplified": noisy["simplified"]},
+                        ["left_tip", "right_tip"], label, "fig10_cooperative_errors_measured.png",
+                        "Fig. 10, object centre")
+    files.append(seen.figure)
+    m_full, m_simp = seen.peak_to_peak["full-order"], seen.peak_to_peak["simplified"]
     paper_p2p = PAPER_FIG10_PEAK_TO_PEAK
     verdict = verdicts.combine(
-        magnitude=verdicts.about(p2p["full"], paper_p2p, ["p-p x [m]", "p-p y [m]"]),
-        alike=verdicts.alike(p2p["full"], p2p["simplified"], PAPER_VISION_RESOLUTION,
-                             "p-p errors x, y [m]"))
+        magnitude=verdicts.about(m_full, paper_p2p, ["measured p-p x [m]",
+                                                     "measured p-p y [m]"]),
+        alike=verdicts.alike(m_full, m_simp, PAPER_VISION_RESOLUTION, "measured p-p x, y [m]"))
     px, py = (f"{1e3 * p:g}" for p in paper_p2p)
     ctx.claim(f"cooperative: simplified indistinguishable from full-order, errors ~{px} mm (x) "
-              f"and ~{py} mm (y) p-p from the vision sensor (Fig. 10)",
-              f"about {px} / {py} mm peak to peak, identical",
-              f"p-p x {fmt(1e3 * p2p['full'][0], 3)} / {fmt(1e3 * p2p['simplified'][0], 3)} mm, "
-              f"y {fmt(1e3 * p2p['full'][1], 3)} / {fmt(1e3 * p2p['simplified'][1], 3)} mm",
+              f"and ~{py} mm (y) p-p from the vision sensor (Fig. 10), as the camera "
+              "measures them", f"about {px} / {py} mm peak to peak, identical",
+              f"measured p-p x {fmt(1e3 * m_full[0], 2)} / {fmt(1e3 * m_simp[0], 2)} mm, "
+              f"y {fmt(1e3 * m_full[1], 2)} / {fmt(1e3 * m_simp[1], 2)} mm (true x "
+              f"{fmt(1e3 * p2p['full'][0], 2)}, y {fmt(1e3 * p2p['full'][1], 2)})",
               verdict)
     ctx.claim("cooperative: simplification below a 1% mass error (abstract)",
               "less than 1% mass uncertainty",
@@ -259,6 +274,8 @@ def _cooperative(ctx: ReportContext, duration: float) -> tuple[list[str], list[P
         "aligned with the start) sets the size of these jumps.",
         "- Figures: `fig8_cooperative_snapshots.png`, `fig9_cooperative_tracking.png`, "
         "`fig10_cooperative_errors.png`.",
+        "",
+        seen.text,
     ]
     if not ctx.fast:
         dual = compare_model_errors("cooperative", "spacecraft-dual-7dof", duration)
