@@ -3,6 +3,7 @@
 - :func:`plot_measured_errors`: true errors beside the camera-measured ones (Figs. 7, 10).
 - :func:`plot_monte_carlo_distributions`: the closed-loop Monte Carlo's distributions.
 - :func:`plot_safety_chart`: when the simplification is safe, over mass ratio and reach.
+- :func:`plot_rule_check`: a rule of thumb's predictions against the computed points.
 
 Each writes a PNG and returns its path (matplotlib is the ``plot`` extra).
 """
@@ -22,7 +23,8 @@ if TYPE_CHECKING:
 
     from ffct.analysis.closed_loop_mc import ClosedLoopMonteCarlo
 
-__all__ = ["plot_measured_errors", "plot_monte_carlo_distributions", "plot_safety_chart"]
+__all__ = ["plot_measured_errors", "plot_monte_carlo_distributions", "plot_rule_check",
+           "plot_safety_chart"]
 
 _DPI = 110
 
@@ -112,7 +114,7 @@ def plot_safety_chart(path: str | Path, panels: Sequence[Mapping[str, object]],
             ``rule`` ((s, r), the rule of thumb's prediction, drawn dashed at ``line``).
         title: Figure title.
     """
-    fig, axes = _figure(1, len(panels), (3.6 * len(panels) + 0.6, 3.6), squeeze=False)
+    fig, axes = _figure(1, len(panels), (3.6 * len(panels) + 0.6, 3.6))
     for ax, p in zip(axes[0], panels, strict=True):
         x, y = np.asarray(p["ratio"], float), np.asarray(p["reach"], float)
         z = np.log10(np.clip(np.asarray(p["values"], float), 1e-12, None))
@@ -132,4 +134,33 @@ def plot_safety_chart(path: str | Path, panels: Sequence[Mapping[str, object]],
     axes[0, 0].set_ylabel("reach (x arm length)")
     if title:
         fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
+def plot_rule_check(path: str | Path, pairs: Mapping[str, tuple[np.ndarray, np.ndarray]],
+                    *, level: float = 0.01) -> Path:
+    """Predicted against computed values, log-log, one colour per robot, with y = x.
+
+    Args:
+        path: Output PNG.
+        pairs: ``{robot: (computed, predicted)}``, positive.
+        level: A level to mark on both axes (the 1% line).
+    """
+    fig, axes = _figure(1, 1, (5.0, 4.4))
+    ax = axes[0, 0]
+    every = np.concatenate([np.concatenate([np.ravel(a), np.ravel(b)])
+                            for a, b in pairs.values()])
+    every = every[np.isfinite(every) & (every > 0)]
+    lo, hi = every.min() / 1.5, every.max() * 1.5
+    for c, (name, (actual, predicted)) in enumerate(pairs.items()):
+        ax.loglog(np.ravel(actual), np.ravel(predicted), ".", ms=3, color=f"C{c}", label=name)
+    ax.plot([lo, hi], [lo, hi], "k-", lw=0.8, label="rule = computed")
+    for f in (0.5, 2.0):
+        ax.plot([lo, hi], [f * lo, f * hi], "k:", lw=0.6)
+    ax.axvline(level, color="0.6", lw=0.6)
+    ax.axhline(level, color="0.6", lw=0.6)
+    ax.set_xlabel("computed max |T - I|")
+    ax.set_ylabel("rule of thumb")
+    ax.legend(fontsize=7)
+    ax.set_title("rule of thumb against the campaign (dotted: factor 2)", fontsize=9)
     return _save(fig, path)

@@ -23,13 +23,19 @@ import numpy as np
 
 from ffct.controllers import make_controller
 from ffct.controllers.base import ControlResult
-from ffct.feedback import Tracker
+from ffct.feedback import Circle, Tracker
 from ffct.robot import Robot
 from ffct.simulation.imperfections import Imperfections
 from ffct.simulation.scenarios import scenario
 from ffct.simulation.scenarios.endpoint import endpoint_tasks, load_robot
 from ffct.simulation.scenarios.paper import paper_pd, paper_settings
-from ffct.simulation.simulator import Metrics, SimulationLog, Simulator, compute_metrics
+from ffct.simulation.simulator import (
+    Metrics,
+    Monitor,
+    SimulationLog,
+    Simulator,
+    compute_metrics,
+)
 from ffct.tasks import EndpointTask
 
 __all__ = ["ControllerFactory", "EndpointRun", "named_controller", "run_endpoint",
@@ -93,7 +99,7 @@ def run_endpoint(robot: str | Robot, factory: ControllerFactory, *,
                  model: Robot | None = None, duration: float = 10.0,
                  imperfections: Imperfections | None = None,
                  inputs: StepInputs | None = None, body_wrench: BodyWrench | None = None,
-                 label: str = "") -> EndpointRun:
+                 circle_scale: float = 1.0, label: str = "") -> EndpointRun:
     """Simulate the endpoint experiment (Figs. 5-7) on ``robot`` with a chosen controller.
 
     Args:
@@ -106,6 +112,8 @@ def run_endpoint(robot: str | Robot, factory: ControllerFactory, *,
             ``model`` instead).
         inputs: Extra inputs to ``compute`` each control step, from the measured state.
         body_wrench: Thrust on the plant's body, a function of time (body frame).
+        circle_scale: Factor on the circle's radius (same start point, centre and
+            plane direction; for arms of another reach).
         label: Recorded in the log.
 
     Raises:
@@ -115,20 +123,34 @@ def run_endpoint(robot: str | Robot, factory: ControllerFactory, *,
     imp = imperfections or Imperfections()
     setup = scenario("endpoint").build(truth, "full", Imperfections(seed=imp.seed), paper_pd())
     controller = factory(model if model is not None else truth, endpoint_tasks(truth))
-    tracker = Tracker(controller, setup.tracker.references, paper_pd())  # type: ignore[arg-type]
+    references, monitors = list(setup.tracker.references), list(setup.monitors)
+    if circle_scale != 1.0:
+        references[-1] = _scaled_circle(references[-1], circle_scale)  # type: ignore[arg-type]
+        monitors[-1] = Monitor(monitors[-1].label, monitors[-1].frame, references[-1])
+    tracker = Tracker(controller, references, paper_pd())  # type: ignore[arg-type]
     if inputs is None:
         control = tracker.step
     else:
         def control(t: float, q: np.ndarray, v: np.ndarray) -> ControlResult:
             return tracker.step(t, q, v, **inputs(t, q, v))
     wrench = None if body_wrench is None else (lambda t, _result: body_wrench(t))
-    sim = Simulator(setup.plant, control, setup.monitors, imp, body_wrench=wrench,
+    sim = Simulator(setup.plant, control, monitors, imp, body_wrench=wrench,
                     passive=setup.passive)
     start = time.perf_counter()
     log = sim.run(setup.q0, setup.v0, paper_settings(duration),
                   meta={"scenario": "endpoint", "robot": truth.name, "label": label})
     metrics = compute_metrics(log, min(setup.settle, duration / 2), time.perf_counter() - start)
     return EndpointRun(log, metrics, label)
+
+
+def _scaled_circle(circle: Circle, scale: float) -> Circle:
+    """The circle through the same start point, radius x ``scale``, same plane and phase."""
+    start = circle(0.0).position
+    radial = np.cos(circle.phase) * circle.u + np.sin(circle.phase) * circle.w
+    radius = circle.radius * scale
+    return Circle(start - radius * radial, radius, circle.period,
+                  normal=np.cross(circle.u, circle.w), phase=circle.phase, ramp=circle.ramp,
+                  rotation=circle.rotation)
 
 
 def trajectory_deviation(a: EndpointRun, b: EndpointRun) -> float:

@@ -94,7 +94,9 @@ def peak_to_peak_over_origins(points: np.ndarray, reference: np.ndarray,
     """Peak-to-peak of the measured x and y error for each grid origin, (count, 2) [m].
 
     Args:
-        points, reference, resolution: As for :func:`measured_error`.
+        points: Sensed points (N, k, 3), as for :func:`measured_error`.
+        reference: Reference positions (N, 3).
+        resolution: Grid steps (x, y) [m].
         origins: Grid origins (count, 2).
         window: Samples to evaluate (bool, (N,)); default all.
     """

@@ -1,4 +1,4 @@
-"""Figs. 7 and 10 as the paper's camera would have measured them (used by the simulation section)."""
+"""Figs. 7 and 10 as the paper's camera would have measured them (for the simulation section)."""
 
 from __future__ import annotations
 

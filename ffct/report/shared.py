@@ -6,7 +6,10 @@ section built alone (``ffct reproduce --section KEY``) computes what it needs.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
+from tqdm import tqdm
 
 from ffct.analysis.open_loop import OpenLoopError
 from ffct.analysis.paper import PAPER_ROBOT, Convention, PaperCase, paper_case
@@ -18,7 +21,7 @@ from ffct.report.context import ReportContext
 from ffct.robot import Robot
 
 __all__ = ["ENTRY", "case", "cross_response", "endpoint_band", "nominal", "planar_robot", "sweep",
-           "sweep_full", "thrust_runs"]
+           "sweep_full", "thrust_runs", "tqdm_progress"]
 
 #: Names of the 2 x 2 T's entries, row by row.
 ENTRY = ("T_xx", "T_xy", "T_yx", "T_yy")
@@ -89,3 +92,13 @@ def cross_response(res: SweepResult, moved: str) -> np.ndarray:
     if not rows:
         return np.zeros(len(res))
     return np.abs(res.T[:, rows][:, :, cols]).reshape(len(res), -1).max(axis=1)
+
+
+def tqdm_progress(total: int, desc: str) -> tuple[Callable[[int, int], None], tqdm]:
+    """An executor progress callback drawing a tqdm bar (on a terminal only); close the bar."""
+    bar = tqdm(total=total, desc=desc, unit="item", leave=False, disable=None, mininterval=0.5)
+
+    def progress(done: int, _total: int) -> None:
+        bar.update(done - bar.n)
+
+    return progress, bar

@@ -30,9 +30,9 @@ from ffct.analysis.paper import (
     paper_imperfections,
 )
 from ffct.report import verdicts
-from ffct.report.measured import measure_runs
 from ffct.report.context import ReportContext, SectionOutput
 from ffct.report.formatting import fmt, table
+from ffct.report.measured import measure_runs
 from ffct.simulation import plots
 from ffct.simulation.scenarios import (
     ModelErrorComparison,
