@@ -15,8 +15,15 @@ def _configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default="reproduction", metavar="DIR",
                    help="output directory for report.md, figures and tables "
                         "(default: reproduction)")
-    p.add_argument("--fast", action="store_true",
-                   help="reduced mode: 13-point sweeps, coarse grids, few samples (seconds)")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--fast", action="store_true",
+                      help="reduced mode: 13-point sweeps, coarse grids, few samples (seconds)")
+    mode.add_argument("--full", action="store_true",
+                      help="long mode: the closed-loop Monte Carlo with 1000 samples (3000 "
+                           "runs) and the whole safety campaign (use --jobs or --dask)")
+    p.add_argument("--seed", type=int, default=0, metavar="N",
+                   help="seed of every random draw (Monte-Carlo samples, sensing noise, "
+                        "camera grid origins); recorded in the report (default 0)")
     p.add_argument("--jobs", type=int, default=1, metavar="N",
                    help="local worker processes for sweeps (default 1; 0 for every core)")
     p.add_argument("--dask", default=None, metavar="ADDRESS",
@@ -53,8 +60,8 @@ def _reproduce(args: argparse.Namespace) -> int:
         client, cluster = _dask_client(args.dask, args.jobs)
         executor = client
     try:
-        result = generate_report(args.out, fast=args.fast, executor=executor, log=log,
-                                 only=args.section)
+        result = generate_report(args.out, fast=args.fast, full=args.full, seed=args.seed,
+                                 executor=executor, log=log, only=args.section)
     finally:
         if client is not None:
             client.close()

@@ -15,7 +15,7 @@ from ffct.report.shared import tqdm_progress
 __all__ = ["SAMPLES", "build"]
 
 #: Samples per mode: fast (tests), default (``make run``), full (``--full``).
-SAMPLES = {"fast": 4, "default": 32, "full": 1000}
+SAMPLES = {"fast": 4, "default": 64, "full": 1000}
 #: Simulated seconds per run, per mode (errors count after 2 s).
 DURATION = {"fast": 3.0, "default": 5.0, "full": 5.0}
 

@@ -20,7 +20,7 @@ def build(ctx: ReportContext) -> SectionOutput:
     case, _ = shared.nominal(ctx)
     spread_deg, sigma = 20.0, 0.01
     mc = monte_carlo(case.setup, ctx.samples, spread=math.radians(spread_deg),
-                     mass_sigma=sigma, seed=0, executor=ctx.executor).select(case.frame)
+                     mass_sigma=sigma, seed=ctx.seed, executor=ctx.executor).select(case.frame)
     ok = mc.valid
     simp, mass, both = (mc.simplification_error[ok], mc.mass_error_error[ok],
                         mc.both_error[ok])

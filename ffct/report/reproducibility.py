@@ -22,8 +22,11 @@ def build(ctx: ReportContext) -> SectionOutput:
     rows = [(k, f"{v:.2f}") for k, v in seconds.items()]
     versions = ", ".join(f"{k} {v}" for k, v in info["versions"].items())  # type: ignore[union-attr]
     text = [
-        f"`ffct reproduce --out {ctx.out}`{' --fast' if ctx.fast else ''} (ffct "
-        f"{__version__}), executor: {ctx.executor!r}; {ctx.points} points per sweep, "
+        f"`ffct reproduce --out {ctx.out}{' --fast' if ctx.fast else ''}"
+        f"{' --full' if ctx.full else ''} --seed {ctx.seed}` (ffct "
+        f"{__version__}), executor: {ctx.executor!r}; seed {ctx.seed} (every random draw: "
+        f"Monte-Carlo samples, sensing noise, camera grid origins); {ctx.points} points per "
+        "sweep, "
         f"{ctx.grid_step:g} deg configuration grid, {ctx.samples} Monte-Carlo samples. "
         f"Machine: {info['cpu']}, {info['cores']} cores, {platform.system()}; {versions}.",
         "",
