@@ -10,9 +10,12 @@ section, each a function ``build(ctx) -> SectionOutput`` (:mod:`ffct.report.cont
 that returns markdown and the files it wrote, using the helpers of
 :mod:`ffct.report.formatting`. A section computes through the library, writes figures
 with ``ctx.path(name)``, records each paper claim it checks with ``ctx.claim(...)``
-and may share results through ``ctx.results``; the open-loop sections share the
-nominal case through :mod:`ffct.report.shared`. Fast mode (``ctx.fast``) must keep a
-section to a second or so (tests run it).
+and a verdict from one of the rules of :mod:`ffct.report.verdicts` (the report states
+them at its top; a hand-written verdict is refused), and may share results through
+``ctx.results``; the open-loop sections share the nominal case through
+:mod:`ffct.report.shared`. Fast mode (``ctx.fast``) must keep a section to a second or
+so (tests run it); full mode (``ctx.full``, ``ffct reproduce --full``) runs the long
+studies (the 1000-sample closed-loop Monte Carlo, the whole safety campaign).
 """
 
 from ffct.report.context import Claim, ReportContext, Section, SectionOutput
