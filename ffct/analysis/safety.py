@@ -48,7 +48,7 @@ from ffct.analysis.open_loop import open_loop_error
 from ffct.analysis.scaling import scale_arms
 from ffct.catalog import load, ready_configuration
 from ffct.controllers import SimplifiedController
-from ffct.errors import AnalysisError
+from ffct.errors import AnalysisError, ConfigurationError, SingularConfigurationError
 from ffct.executor import Progress, as_executor
 from ffct.robot import Robot
 from ffct.simulation.scenarios.endpoint import endpoint_tasks
@@ -120,25 +120,36 @@ class _Chunk:
 
 
 def _run_chunk(item: _Chunk) -> np.ndarray:
-    """The open-loop (2) or closed-loop (5) columns of each point of one robot."""
+    """The open-loop (2) or closed-loop (5) columns of each point of one robot.
+
+    A point whose Jacobian is singular at the ready configuration (or whose closed
+    loop diverges) is NaN: the chart leaves it blank.
+    """
     robot = load(item.robot)
     out = np.full((len(item.points), len(CLOSED_COLUMNS if item.closed_loop else OPEN_COLUMNS)),
                   np.nan)
     for k, (ratio, reach) in enumerate(item.points):
-        scaled, q = _scaled(robot, ratio, reach)
-        if item.closed_loop:
-            kw = {"duration": item.duration, "circle_scale": reach}
-            a = run_endpoint(scaled, named_controller("full"), **kw)  # type: ignore[arg-type]
-            b = run_endpoint(scaled, named_controller("simplified"), **kw)  # type: ignore[arg-type]
-            c = run_endpoint(scaled, named_controller("full"), model=scaled.with_scaled_masses(
-                body=1 + MASS_ERROR, arms=1 + MASS_ERROR), **kw)  # type: ignore[arg-type]
-            out[k] = (a.max_error(), b.max_error(), c.max_error(), trajectory_deviation(b, a),
-                      trajectory_deviation(c, a))
+        try:
+            out[k] = _point(robot, ratio, reach, item)
+        except (SingularConfigurationError, ConfigurationError):
             continue
-        ctrl = SimplifiedController(scaled, endpoint_tasks(scaled))
-        err = open_loop_error(ctrl, None, q, np.zeros(scaled.nv))
-        out[k] = (linear_deviation(err.T, err.labels), first_order_deviation(ctrl, q))
     return out
+
+
+def _point(robot: Robot, ratio: float, reach: float, item: _Chunk) -> tuple[float, ...]:
+    """One point's columns (see :func:`_run_chunk`)."""
+    scaled, q = _scaled(robot, ratio, reach)
+    if item.closed_loop:
+        kw = {"duration": item.duration, "circle_scale": reach}
+        a = run_endpoint(scaled, named_controller("full"), **kw)  # type: ignore[arg-type]
+        b = run_endpoint(scaled, named_controller("simplified"), **kw)  # type: ignore[arg-type]
+        c = run_endpoint(scaled, named_controller("full"), model=scaled.with_scaled_masses(
+            body=1 + MASS_ERROR, arms=1 + MASS_ERROR), **kw)  # type: ignore[arg-type]
+        return (a.max_error(), b.max_error(), c.max_error(), trajectory_deviation(b, a),
+                trajectory_deviation(c, a))
+    ctrl = SimplifiedController(scaled, endpoint_tasks(scaled))
+    err = open_loop_error(ctrl, None, q, np.zeros(scaled.nv))
+    return linear_deviation(err.T, err.labels), first_order_deviation(ctrl, q)
 
 
 @dataclass(frozen=True, eq=False)
