@@ -89,3 +89,11 @@ def test_a_small_campaign_on_a_local_dask_cluster(tmp_path):
     # T grows with the arms' mass and with their reach
     dev = serial.deviation("spacecraft-7dof")
     assert np.all(np.diff(dev, axis=1) > 0) and np.all(dev[1] > dev[0])
+
+
+def test_closed_loop_crossing_by_hand():
+    from ffct.report.safety import _crossing
+
+    # effect 0.5 at dev 1e-3, 2 at dev 4e-3: log-linear crossing of 1 at dev 2e-3
+    assert _crossing(np.array([1e-3, 4e-3]), np.array([0.5, 2.0])) == pytest.approx(2e-3)
+    assert np.isnan(_crossing(np.array([1e-3, 4e-3]), np.array([0.5, 0.9])))

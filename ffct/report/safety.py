@@ -91,14 +91,16 @@ def build(ctx: ReportContext) -> SectionOutput:
 
     worst_fo = min(float(np.nanmin(f)) for f in fo.values())
     spatial_c = {r: rules[r].c * len(load(r).arms) for r in rules if r != "planar-two-arm"}
-    closed_rows = []
+    closed_rows, crossings = [], []
     for r in camp.closed_robots:
         eff, err = camp.effect_ratio(r), camp.error_ratio(r)
         for i, s in enumerate(camp.closed_reaches):
-            for j, x in enumerate(camp.closed_ratios):
-                t_dev = _open_loop_at(camp, r, x, s)
-                closed_rows.append((r, fmt(x, 3), fmt(s, 2), pct(t_dev, 2), fmt(err[i, j], 3),
-                                    fmt(eff[i, j], 3)))
+            closed_rows.append((r, fmt(s, 2), *(f"{fmt(eff[i, j], 2)} ({fmt(err[i, j], 2)})"
+                                                for j in range(camp.closed_ratios.size))))
+            devs = np.array([_open_loop_at(camp, r, x, s) for x in camp.closed_ratios])
+            crossing = _crossing(devs, eff[i])
+            if np.isfinite(crossing):
+                crossings.append(crossing)
     planar = "planar-two-arm"
     spatial = "spacecraft-7dof"
     sentence = rule_sentence(rules, planar, spatial)
@@ -155,13 +157,20 @@ def build(ctx: ReportContext) -> SectionOutput:
         "",
         "**Closed loop** (the endpoint experiment, circle radius scaled with the reach, "
         f"{duration:g} s runs): A full order, B simplified, C full order with every mass "
-        "+1%; the error ratio e_B / e_A and the effect ratio dev(B, A) / dev(C, A) (1: "
-        "the simplification costs as much as the 1% model error):",
+        "+1%; per mass ratio the effect ratio dev(B, A) / dev(C, A) (1: the "
+        "simplification costs as much as the 1% model error) and, in parentheses, the "
+        "error ratio e_B / e_A (a blank: the full-order run met a singular configuration):",
         "",
-        table(["robot", "m_arms/m_body", "reach", "open-loop max abs(T - I)",
-               "error ratio simplified / full", "effect ratio simplification / 1% model"],
+        table(["robot", "reach", *(f"m_arms/m_body {x:.3g}" for x in camp.closed_ratios)],
               closed_rows),
     ]
+    if crossings:
+        span = (pct(min(crossings), 2) if len(crossings) == 1 else
+                f"{pct(min(crossings), 2)} to {pct(max(crossings), 2)}")
+        text += ["", "The closed-loop effect ratio reaches 1 where the open-loop max |T - I| "
+                 f"is {span} (log interpolation over the mass ratios, {len(crossings)} robot "
+                 "and reach rows): in closed loop, keep the open-loop max |T - I| below "
+                 f"about {pct(min(crossings), 1)} rather than 1%."]
     if len(files) > 4:
         text += ["", figure(ctx, files[4], "Closed-loop effect ratio over mass ratio and "
                             "reach; white: 1 (the 1% model-error line)")]
@@ -180,6 +189,16 @@ def _open_loop_at(camp: SafetyCampaign, robot: str, ratio: float, reach: float) 
         return float("nan")
     row = camp.deviation(robot)[int(np.argmin(np.abs(np.log(camp.reaches / reach))))]
     return float(np.exp(np.interp(np.log(ratio), np.log(camp.ratios), np.log(row))))
+
+
+def _crossing(devs: np.ndarray, effect: np.ndarray) -> float:
+    """The open-loop deviation where the closed-loop effect ratio crosses 1 (log-log)."""
+    ok = np.isfinite(devs) & np.isfinite(effect) & (devs > 0) & (effect > 0)
+    d, e = np.log(devs[ok]), np.log(effect[ok])
+    for k in range(len(e) - 1):
+        if e[k] <= 0.0 < e[k + 1]:
+            return float(np.exp(d[k] + (d[k + 1] - d[k]) * (0.0 - e[k]) / (e[k + 1] - e[k])))
+    return float("nan")
 
 
 def _charts(ctx: ReportContext, camp: SafetyCampaign, rules: dict[str, object]) -> list:
