@@ -103,7 +103,7 @@ def plot_monte_carlo_distributions(path: str | Path, mc: ClosedLoopMonteCarlo) -
 
 
 def plot_safety_chart(path: str | Path, panels: Sequence[Mapping[str, object]],
-                      *, title: str = "") -> Path:
+                      *, title: str = "", columns: int = 4) -> Path:
     """Filled contours of a quantity over (arm-to-body mass ratio, reach), one per robot.
 
     Args:
@@ -113,9 +113,14 @@ def plot_safety_chart(path: str | Path, panels: Sequence[Mapping[str, object]],
             (colour bar), ``line`` (level of the 1% model-error line) and optionally
             ``rule`` ((s, r), the rule of thumb's prediction, drawn dashed at ``line``).
         title: Figure title.
+        columns: Panels per row.
     """
-    fig, axes = _figure(1, len(panels), (3.6 * len(panels) + 0.6, 3.6))
-    for ax, p in zip(axes[0], panels, strict=True):
+    cols = min(columns, len(panels))
+    rows = -(-len(panels) // cols)
+    fig, axes = _figure(rows, cols, (3.6 * cols + 0.6, 3.3 * rows + 0.3))
+    for ax in axes.ravel()[len(panels):]:
+        ax.set_visible(False)
+    for ax, p in zip(axes.ravel(), panels, strict=False):
         x, y = np.asarray(p["ratio"], float), np.asarray(p["reach"], float)
         z = np.log10(np.clip(np.asarray(p["values"], float), 1e-12, None))
         cs = ax.contourf(x, y, z, levels=20, cmap="viridis")
@@ -129,9 +134,9 @@ def plot_safety_chart(path: str | Path, panels: Sequence[Mapping[str, object]],
                            linestyles="dashed")
         ax.set_xscale("log")
         ax.set_xlabel("arm-to-body mass ratio")
+        ax.set_ylabel("reach (x arm length)")
         ax.set_title(str(p["name"]), fontsize=9)
         fig.colorbar(cs, ax=ax, label=f"log10 {p['label']}")
-    axes[0, 0].set_ylabel("reach (x arm length)")
     if title:
         fig.suptitle(title, fontsize=10)
     return _save(fig, path)
