@@ -446,7 +446,9 @@ def test_report_section_puts_our_t_beside_eq_17(tmp_path):
     assert f"[[{t[0, 0]:.4f}, " in text and f"{t[1, 1]:.4f}]]" in text  # ours, computed
     assert (tmp_path / "cooperative_t.csv").read_text().startswith("parameter,factor,T_xx")
     claims = [c for c in res.claims if c.section == "cooperative"]
-    assert len(claims) == 3 and claims[0].verdict == "holds" and claims[1].verdict == "holds"
+    # Eq. (17) entry by entry (in part, as Eq. 16), within 1%, the full-order exactness
+    assert [c.verdict.word for c in claims] == ["holds in part", "holds", "holds",
+                                                "holds in part"]
 
 
 # ---------------------------------------------------------------- results and errors

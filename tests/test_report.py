@@ -79,7 +79,7 @@ def test_a_section_is_a_build_function_and_one_entry(tmp_path):
 
     def extra(ctx: report.ReportContext) -> report.SectionOutput:
         built.append(ctx.section)
-        ctx.claim("a claim", "1", "1", "matches")
+        ctx.claim("a claim", "1", "1", report.verdicts.count(1, 1))
         path = ctx.path("data/extra.csv")
         path.write_text("x\n1\n")
         return report.SectionOutput(f"extra section (fast={ctx.fast})", (path,))
@@ -92,7 +92,7 @@ def test_a_section_is_a_build_function_and_one_entry(tmp_path):
     assert built == ["extra"]
     assert res.sections == ("summary", "extra", "reproducibility")
     assert "## An extra section\n\nextra section (fast=True)" in text
-    assert "| 1 | a claim | 1 | 1 | **matches** |" in text  # the summary, built after it
+    assert "| 1 | a claim | 1 | 1 | **holds** | count 1 = 1 |" in text  # the summary, after it
     assert text.index("## Claims checked") < text.index("## An extra section")
     assert res.files == (tmp_path / "data/extra.csv",)
 
