@@ -6,16 +6,22 @@ section built alone (``ffct reproduce --section KEY``) computes what it needs.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
+from tqdm import tqdm
 
 from ffct.analysis.open_loop import OpenLoopError
 from ffct.analysis.paper import PAPER_ROBOT, Convention, PaperCase, paper_case
 from ffct.analysis.sweeps import OpenLoopSetup, SweepResult, default_factors, mass_sweep
+from ffct.analysis.table1 import printed_precision_band
+from ffct.analysis.thrusters import THRUST, thrust_experiment
 from ffct.catalog import load
 from ffct.report.context import ReportContext
 from ffct.robot import Robot
 
-__all__ = ["ENTRY", "case", "cross_response", "nominal", "planar_robot", "sweep", "sweep_full"]
+__all__ = ["ENTRY", "case", "cross_response", "endpoint_band", "nominal", "planar_robot", "sweep",
+           "sweep_full", "thrust_runs", "tqdm_progress"]
 
 #: Names of the 2 x 2 T's entries, row by row.
 ENTRY = ("T_xx", "T_xy", "T_yx", "T_yy")
@@ -42,6 +48,29 @@ def nominal(ctx: ReportContext) -> tuple[PaperCase, OpenLoopError]:
     return ctx.results["nominal"]  # type: ignore[return-value]
 
 
+def endpoint_band(ctx: ReportContext) -> np.ndarray:
+    """The nominal T's model band (2 x 2): what Table 1's printed precision can move.
+
+    :func:`ffct.analysis.table1.printed_precision_band` of the moved endpoint's T
+    under the report's convention; the tolerance of the ``values`` verdict rule for
+    Eq. (16) and the numbers taken from it.
+    """
+    if "band_endpoint" not in ctx.results:
+        conv = nominal(ctx)[0].convention
+        ctx.results["band_endpoint"] = printed_precision_band(
+            lambda robot: paper_case(conv, robot).error().T)
+    return ctx.results["band_endpoint"]  # type: ignore[return-value]
+
+
+def thrust_runs(ctx: ReportContext) -> dict[str, object]:
+    """The endpoint experiment under the report's thrust, each way of handling it, once."""
+    if "thrust_runs" not in ctx.results:
+        duration = 4.0 if ctx.fast else 10.0
+        ctx.log(f"  simulating the thrust experiment ({duration:g} s runs)")
+        ctx.results["thrust_runs"] = thrust_experiment(PAPER_ROBOT, THRUST, duration)
+    return ctx.results["thrust_runs"]  # type: ignore[return-value]
+
+
 def sweep_full(ctx: ReportContext, setup: OpenLoopSetup, parameter: str,
                description: str = "") -> SweepResult:
     """A mass sweep of ``ctx.points`` factors on the report's executor (every endpoint)."""
@@ -63,3 +92,13 @@ def cross_response(res: SweepResult, moved: str) -> np.ndarray:
     if not rows:
         return np.zeros(len(res))
     return np.abs(res.T[:, rows][:, :, cols]).reshape(len(res), -1).max(axis=1)
+
+
+def tqdm_progress(total: int, desc: str) -> tuple[Callable[[int, int], None], tqdm]:
+    """An executor progress callback drawing a tqdm bar (on a terminal only); close the bar."""
+    bar = tqdm(total=total, desc=desc, unit="item", leave=False, disable=None, mininterval=0.5)
+
+    def progress(done: int, _total: int) -> None:
+        bar.update(done - bar.n)
+
+    return progress, bar
