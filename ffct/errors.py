@@ -7,6 +7,7 @@ finite set of valid alternatives, list them in the message.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterable
 
 
@@ -18,8 +19,38 @@ def _names(valid: Iterable[str], limit: int = 40) -> str:
     return shown or "(none)"
 
 
+def _rebuild(cls: type[FfctError], args: tuple, kwargs: dict, state: dict) -> FfctError:
+    """Recreate a pickled ffct error from its constructor arguments and attributes."""
+    err = cls(*args, **kwargs)
+    err.__dict__.update(state)
+    return err
+
+
 class FfctError(Exception):
-    """Root of every exception raised by ffct."""
+    """Root of every exception raised by ffct.
+
+    Errors pickle with the arguments they were built from (subclasses have their own
+    constructors), so an error raised in a worker process of a sweep or Monte Carlo
+    reaches the caller as itself.
+    """
+
+    def __init_subclass__(cls, **kwargs: object) -> None:
+        super().__init_subclass__(**kwargs)
+        init = cls.__dict__.get("__init__")
+        if init is None:
+            return
+
+        @functools.wraps(init)
+        def recording_init(self: FfctError, *args: object, **kw: object) -> None:
+            self.__dict__.setdefault("_init_args", (args, kw))  # the outermost call's
+            init(self, *args, **kw)
+
+        cls.__init__ = recording_init  # type: ignore[method-assign]
+
+    def __reduce__(self) -> tuple:
+        args, kwargs = self.__dict__.get("_init_args", (self.args, {}))
+        state = {k: v for k, v in self.__dict__.items() if k != "_init_args"}
+        return (_rebuild, (type(self), args, kwargs, state))
 
 
 class RobotFileError(FfctError, OSError):

@@ -53,3 +53,36 @@ def test_top_level_names_are_the_library_objects():
     ctrl = ffct.SimplifiedController(robot, [ffct.EndpointTask("left_tip", "xy")])
     res = ctrl.compute(list(ffct.ready_configuration(robot)), [0.0] * robot.nv, (0.1, 0.0))
     assert isinstance(res, ffct.ControlResult) and np.all(np.isfinite(res.tau))
+
+
+def _error_instances():
+    """One instance of every ffct error class, built with representative arguments."""
+    import inspect
+
+    from ffct import errors
+
+    samples = {"path": "robot.urdf", "reason": "bad", "name": "x", "valid": ["a", "b"],
+               "base": "wheeled", "joints": ["j1"], "robot": "r", "what": "J",
+               "condition_number": 1e9, "limit": 1e8, "controller": "simplified",
+               "residual": 1e-3, "tolerance": 1e-9, "time": 1.5, "quantity": "error",
+               "value": 2.0, "log": None}
+    out = []
+    for cls in vars(errors).values():
+        if not (inspect.isclass(cls) and issubclass(cls, errors.FfctError)):
+            continue
+        params = [p for p in inspect.signature(cls.__init__).parameters.values()
+                  if p.name != "self" and p.default is p.empty
+                  and p.kind is not p.VAR_POSITIONAL and p.kind is not p.VAR_KEYWORD]
+        out.append(cls(*(samples.get(p.name, "message") for p in params)))
+    return out
+
+
+@pytest.mark.parametrize("err", _error_instances(), ids=lambda e: type(e).__name__)
+def test_every_error_pickles_as_itself(err):
+    """Errors raised in worker processes (sweeps, Monte Carlo) reach the caller intact."""
+    import pickle
+
+    back = pickle.loads(pickle.dumps(err))
+    assert type(back) is type(err)
+    assert str(back) == str(err)
+    assert {k: v for k, v in vars(back).items()} == {k: v for k, v in vars(err).items()}

@@ -48,7 +48,12 @@ from ffct.analysis.open_loop import open_loop_error
 from ffct.analysis.scaling import scale_arms
 from ffct.catalog import load, ready_configuration
 from ffct.controllers import SimplifiedController
-from ffct.errors import AnalysisError, ConfigurationError, SingularConfigurationError
+from ffct.errors import (
+    AnalysisError,
+    ConfigurationError,
+    SimulationDivergedError,
+    SingularConfigurationError,
+)
 from ffct.executor import Progress, as_executor
 from ffct.robot import Robot
 from ffct.simulation.scenarios.endpoint import endpoint_tasks
@@ -131,7 +136,7 @@ def _run_chunk(item: _Chunk) -> np.ndarray:
     for k, (ratio, reach) in enumerate(item.points):
         try:
             out[k] = _point(robot, ratio, reach, item)
-        except (SingularConfigurationError, ConfigurationError):
+        except (SingularConfigurationError, ConfigurationError, SimulationDivergedError):
             continue
     return out
 
