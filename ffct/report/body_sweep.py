@@ -69,8 +69,9 @@ def build(ctx: ReportContext) -> SectionOutput:
     body_kg = robot.body_mass
     text = [
         figure(ctx, fig1, "Fig. 1 (ours): each entry of the moved arm's T against the body "
-               "mass and inertia factor; dashed: mass only and inertia only; circle: "
-               "nominal; star: the paper's Eq. (16)"),
+               "mass and inertia factor; every panel has the same scale around the "
+               "identity (1 on the diagonal, 0 off it), grey: within 1%; dashed: mass only "
+               "and inertia only; circle: nominal; star: the paper's Eq. (16)"),
         "",
         f"{len(res)} log-spaced factors from {lo:g} to {hi:g} (body {body_kg * lo:.3g} kg to "
         f"{body_kg * hi:.3g} kg). At {lo:g}: T = {matrix(res.T[0])}, max |T - I| = "

@@ -12,8 +12,9 @@ from ffct.analysis.paper import PAPER_KP, PAPER_KV, PAPER_T_COOPERATIVE, PAPER_T
 from ffct.controllers import FullOrderController
 from ffct.report import shared, verdicts
 from ffct.report.context import ReportContext, SectionOutput
-from ffct.report.formatting import fmt, matrix, pct, sci, table
+from ffct.report.formatting import figure, fmt, matrix, pct, sci, table
 from ffct.simulation.plant import FreeFloatingPlant
+from ffct.viz.diagram import plot_block_diagram
 
 __all__ = ["build"]
 
@@ -48,7 +49,15 @@ def build(ctx: ReportContext) -> SectionOutput:
                            FreeFloatingPlant(robot), case.setup.q, case.setup.v).block(case.frame)
     circle_w = 2 * math.pi / 4.0
     resp = np.abs(ours.error_response(circle_w)).max()
+    fig3 = plot_block_diagram(ctx.path("fig3_closed_loop.png"), PAPER_KP, PAPER_KV)
     text = [
+        figure(ctx, fig3, "Fig. 3 (ours): the closed loop of the model-simplified CT "
+               "controller: reference -> PD feedback -> CT law with the simplification "
+               "inside (body acceleration assumed, body velocity kept) -> free-flying "
+               "robot, sensed state fed back. CT law and robot act as a = T a_des + f_NL: "
+               "T's diagonal changes the loop gain (Eqs. 18-19), its off-diagonal couples "
+               "the axes (Eq. 20)"),
+        "",
         f"The paper's PD gains, Kp = {PAPER_KP:g} 1/s^2 and Kv = {PAPER_KV:g} 1/s: nominal "
         f"bandwidth {fmt(ours.omega, 1)} rad/s and damping ratio {fmt(ours.zeta, 2)}. With "
         "`a = T a_des` the error obeys `e'' + T Kv e' + T Kp e = (I - T) a_ref`; Eqs. "
@@ -93,4 +102,4 @@ def build(ctx: ReportContext) -> SectionOutput:
               f"zeta {fmt(ours.zeta_new.min(), 4)}-{fmt(ours.zeta_new.max(), 4)}",
               verdicts.bound(float(np.abs(ours.loop_gain - 1).max()), 0.01,
                              "largest loop-gain change |K_g - 1|"))
-    return SectionOutput("\n".join(text))
+    return SectionOutput("\n".join(text), (fig3,))

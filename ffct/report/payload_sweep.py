@@ -98,7 +98,9 @@ def build(ctx: ReportContext) -> SectionOutput:
     text = [
         figure(ctx, fig2, f"Fig. 2 (ours): each entry of T against the payload factor "
                f"(1 = {conv.payload_mass:g} kg point mass at the moved endpoint); dashed: "
-               "the same mass split over both endpoints"),
+               "the same mass split over both endpoints. Every panel spans the same range "
+               "around the identity (1 on the diagonal, 0 off it), grey: within 1%, so the "
+               "flat trends look flat"),
         "",
         f"Payload {conv.payload_mass * lo:.3g} kg to {conv.payload_mass * hi:.3g} kg. At "
         f"{lo:g}, T = {matrix(res.T[0])} (the no-payload value is "
@@ -134,7 +136,8 @@ def build(ctx: ReportContext) -> SectionOutput:
         f"grow instead, to {pct(disc[-1])} at the heaviest.",
         "",
         figure(ctx, fig2b, "max |T - I| against the payload factor for four payload "
-               "models"),
+               "models (line styles and markers differ; a curve that lies on another says so "
+               "in the legend)"),
         "",
         "**The held endpoint.** The paper's T is the moved arm's 2 x 2 block. With both "
         "endpoints tasked (the other one held at a_des = 0), the full T also has a "

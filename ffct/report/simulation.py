@@ -169,7 +169,9 @@ def _endpoint(ctx: ReportContext, duration: float) -> tuple[list[str], list[Path
         "spring and "
         "sensing magnitudes are plausible guesses, not the lab's, so only the order of "
         "magnitude and the sameness compare.",
-        "- Figures: `fig5_endpoint_snapshots.png` (the robot from above), "
+        "- Figures: `fig5_endpoint_snapshots.png` (the robot from above at six instants, "
+        "coloured by time and numbered 1-6; thick outline: the body through its arm "
+        "mounts; solid: actual paths; black dots: commanded; star: the held endpoint), "
         "`fig6_endpoint_tracking.png` (commanded dotted, actual solid, body path), "
         "`fig7_endpoint_errors.png` (errors side by side, with imperfections) and "
         "`fig7_endpoint_errors_exact.png` (exact models).",
@@ -272,7 +274,8 @@ def _cooperative(ctx: ReportContext, duration: float) -> tuple[list[str], list[P
         "different resolutions in the x and y directions\". How often the sensed body "
         "position crosses a grid line (the grid's origin is drawn at random, a camera not "
         "aligned with the start) sets the size of these jumps.",
-        "- Figures: `fig8_cooperative_snapshots.png`, `fig9_cooperative_tracking.png`, "
+        "- Figures: `fig8_cooperative_snapshots.png` (as Fig. 5; green bar: the object), "
+        "`fig9_cooperative_tracking.png`, "
         "`fig10_cooperative_errors.png`.",
         "",
         seen.text,
