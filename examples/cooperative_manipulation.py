@@ -21,11 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 import ffct
-from ffct.controllers import CooperativeFullOrderController, CooperativeSimplifiedController
-from ffct.feedback import Circle, Tracker
-from ffct.objects import CooperativeSystem, RigidObject
-from ffct.simulation import ClosedChainPlant
-from ffct.simulation.simulator import Monitor, SimulationSettings, Simulator
+from ffct.simulation.simulator import Monitor
 
 
 def main() -> None:
@@ -40,14 +36,14 @@ def main() -> None:
     # A uniform box spanning the hands; edges along its own x, y, z [m]. The object
     # frame is placed midway between the hands, with the body's axes; 3D robots get
     # rigid grasps by default (a full wrench passes through each hand).
-    box = RigidObject.box(6.9, (0.10, span, 0.10), name="box")
-    system = CooperativeSystem.grasping(robot, box, q_robot)
+    box = ffct.RigidObject.box(6.9, (0.10, span, 0.10), name="box")
+    system = ffct.CooperativeSystem.grasping(robot, box, q_robot)
     print(system)
 
     # One step by hand: accelerate the box 0.1 m/s^2 along x (6D object task: x, y,
     # z, then angular x, y, z, world axes at the object frame).
     q, v = system.q_grasp.copy(), np.zeros(system.nv)
-    simple = CooperativeSimplifiedController(system, squeeze=5.0)  # squeeze [N]
+    simple = ffct.CooperativeSimplifiedController(system, squeeze=5.0)  # squeeze [N]
     res = simple.compute(q, v, np.array([0.1, 0.0, 0.0, 0.0, 0.0, 0.0]))
     print("joint torques [N m]   ", res.robot_tau)
     print("hand wrenches on box  ", res.grasp_wrenches[:, :3], "(forces [N], world axes)")
@@ -56,17 +52,17 @@ def main() -> None:
     # Closed loop: a circle of radius 5 cm in the vertical y-z plane (normal x),
     # period 5 s, spun up over 1 s; the PD law (Kp = 100, Kv = 22) runs at 60 Hz,
     # the plant at 1 kHz.
-    plant = ClosedChainPlant(system)
-    settings = SimulationSettings(duration=4.0, physics_rate=1000.0, control_rate=60.0)
-    for name, cls in (("full-order", CooperativeFullOrderController),
-                      ("simplified", CooperativeSimplifiedController)):
+    plant = ffct.ClosedChainPlant(system)
+    settings = ffct.SimulationSettings(duration=4.0, physics_rate=1000.0, control_rate=60.0)
+    for name, cls in (("full-order", ffct.CooperativeFullOrderController),
+                      ("simplified", ffct.CooperativeSimplifiedController)):
         controller = cls(system)
         start = controller.task_state(q, v)[0]
-        circle = Circle(start.position - [0.0, 0.0, 0.05], radius=0.05, period=5.0,
-                        normal=(1.0, 0.0, 0.0), phase=np.pi / 2, ramp=1.0,
-                        rotation=start.rotation)  # starts at the top of the circle
-        sim = Simulator(plant, Tracker(controller, [circle]).step,
-                        monitors=[Monitor("box", system.object_frame, circle)])
+        circle = ffct.Circle(start.position - [0.0, 0.0, 0.05], radius=0.05, period=5.0,
+                             normal=(1.0, 0.0, 0.0), phase=np.pi / 2, ramp=1.0,
+                             rotation=start.rotation)  # starts at the top of the circle
+        sim = ffct.Simulator(plant, ffct.Tracker(controller, [circle]).step,
+                             monitors=[Monitor("box", system.object_frame, circle)])
         log = sim.run(q, v, settings)
         err = np.linalg.norm(log.position_error[:, 0], axis=1)
         closure = max(np.abs(plant.closure_error(qk)).max() for qk in log.q)

@@ -27,7 +27,6 @@ import ffct
 from ffct.analysis.plots import plot_sweep
 from ffct.analysis.sweeps import OpenLoopSetup, default_factors, mass_sweep
 from ffct.executor import SerialExecutor
-from ffct.tasks import EndpointTask
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -44,8 +43,8 @@ def main(argv: list[str] | None = None) -> None:
     robot = ffct.load("planar-two-arm")
     # The paper's analysis: the right arm's endpoint (shoulder 45 deg, elbow 90 deg),
     # the left arm held by its own task; simplified controller, exact masses known.
-    setup = OpenLoopSetup(robot, tasks=(EndpointTask("left_tip", "xy"),
-                                        EndpointTask("right_tip", "xy")))
+    setup = OpenLoopSetup(robot, tasks=(ffct.EndpointTask("left_tip", "xy"),
+                                        ffct.EndpointTask("right_tip", "xy")))
     factors = default_factors(args.points)  # log-spaced, 1e-3 .. 1e3, includes 1
 
     # One worker thread per process: the work is pure Python + Pinocchio (GIL-bound).

@@ -22,11 +22,7 @@ import pinocchio as pin
 
 import ffct
 from ffct.catalog import urdf_dir
-from ffct.controllers import FixedBaseController
-from ffct.feedback import Circle, Tracker
-from ffct.simulation import FreeFloatingPlant
-from ffct.simulation.simulator import Monitor, SimulationSettings, Simulator
-from ffct.tasks import EndpointTask
+from ffct.simulation.simulator import Monitor
 
 LWA = pin.LOCAL_WORLD_ALIGNED  # world axes at the frame origin: ffct's task frame
 
@@ -40,8 +36,8 @@ def main() -> None:
                             name="fixed-arm")
     print(robot.summary())
 
-    task = EndpointTask("arm_tool", "pose")  # 3 linear + 3 angular rows, world axes
-    controller = FixedBaseController(robot, [task])
+    task = ffct.EndpointTask("arm_tool", "pose")  # 3 linear + 3 angular rows, world axes
+    controller = ffct.FixedBaseController(robot, [task])
 
     # A state away from singularities: shoulder pitched, elbow bent, joints moving.
     q = robot.q_from_angles({"arm_joint2": 45, "arm_joint4": -90, "arm_joint6": 45},
@@ -77,13 +73,14 @@ def main() -> None:
     # plane (normal y) with its orientation held.
     q0 = q
     start = controller.task_state(q0, np.zeros(robot.nv))[0]
-    circle = Circle(start.position - [0.05, 0.0, 0.0], radius=0.05, period=2.0,
-                    normal=(0.0, 1.0, 0.0), ramp=0.5, rotation=start.rotation)
-    tracker = Tracker(controller, [circle])
-    sim = Simulator(FreeFloatingPlant(robot), tracker.step,
-                    monitors=[Monitor("tool", "arm_tool", circle)])
+    circle = ffct.Circle(start.position - [0.05, 0.0, 0.0], radius=0.05, period=2.0,
+                         normal=(0.0, 1.0, 0.0), ramp=0.5, rotation=start.rotation)
+    tracker = ffct.Tracker(controller, [circle])
+    sim = ffct.Simulator(ffct.FreeFloatingPlant(robot), tracker.step,
+                         monitors=[Monitor("tool", "arm_tool", circle)])
     log = sim.run(q0, np.zeros(robot.nv),
-                  SimulationSettings(duration=3.0, physics_rate=1000.0, control_rate=100.0))
+                  ffct.SimulationSettings(duration=3.0, physics_rate=1000.0,
+                                          control_rate=100.0))
     error = np.linalg.norm(log.position_error[:, 0], axis=1)  # [m]
     late = log.t > 1.0  # after the spin-up
     print(f"tracking error after 1 s: max {1e3 * error[late].max():.3f} mm "

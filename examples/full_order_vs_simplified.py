@@ -27,18 +27,15 @@ import numpy as np
 
 import ffct
 from ffct.analysis.open_loop import open_loop_error
-from ffct.controllers import FullOrderController, SimplifiedController
-from ffct.simulation import FreeFloatingPlant
-from ffct.tasks import EndpointTask
 
 
 def main() -> None:
     """Compare the two controllers' torques and open-loop maps on the dual-arm robot."""
     np.set_printoptions(precision=4, suppress=True, linewidth=100)
     robot = ffct.load("spacecraft-dual-7dof")
-    tasks = [EndpointTask("left_tool", "pose"), EndpointTask("right_tool", "pose")]
-    full = FullOrderController(robot, tasks)  # method="structured" gives the same torques
-    simple = SimplifiedController(robot, tasks)
+    tasks = [ffct.EndpointTask("left_tool", "pose"), ffct.EndpointTask("right_tool", "pose")]
+    full = ffct.FullOrderController(robot, tasks)  # method="structured" gives the same torques
+    simple = ffct.SimplifiedController(robot, tasks)
 
     # A moving state: the bus drifts at 2 cm/s and turns at 0.05 rad/s (body frame,
     # Pinocchio's convention for a free-flyer's v), the arms move.
@@ -57,7 +54,7 @@ def main() -> None:
 
     # Apply each controller's torques to the plant (the exact robot, no body force)
     # and measure the open-loop map T, f_NL column by column (m + 2 plant calls).
-    plant = FreeFloatingPlant(robot)
+    plant = ffct.FreeFloatingPlant(robot)
     linear = np.tile([True] * 3 + [False] * 3, 2)  # position rows of both hands
     for name, ctrl in (("full-order", full), ("simplified", simple)):
         err = open_loop_error(ctrl, plant, q, v)
@@ -71,14 +68,13 @@ def main() -> None:
 
     # The paper's yardstick: the full-order controller on a model whose masses and
     # inertias are all 1% too large, acting on the true robot.
-    heavy = FullOrderController(robot.with_scaled_masses(body=1.01, arms=1.01), tasks)
+    heavy = ffct.FullOrderController(robot.with_scaled_masses(body=1.01, arms=1.01), tasks)
     dev_mass = open_loop_error(heavy, plant, q, v).max_deviation
     dev_simple = open_loop_error(simple, plant, q, v).max_deviation
     print(f"\n|T - I|: simplified {dev_simple:.2e}, full-order with +1% masses {dev_mass:.2e}")
     print("=> the simplification costs", "less" if dev_simple < dev_mass else "more",
           "than a 1% mass error at this state")
 
-    # T of the right hand's position rows (3 x 3), simplified controller
     # The right hand's 6 x 6 block of T (simplified). The largest error is T[ry, z]:
     # pushing the hand up pitches the bus (the reaction the model neglects), and the
     # hand turns with it; T[z, z] < 1 is the same recoil seen in the position row.

@@ -24,20 +24,12 @@ import numpy as np
 
 import ffct
 from ffct.analysis.open_loop import endpoint_measure
-from ffct.controllers import (
-    Controller,
-    FullOrderController,
-    Limits,
-    Posture,
-)
-from ffct.simulation import FreeFloatingPlant
-from ffct.tasks import EndpointTask
 
 
-def achieved(controller: Controller, q: np.ndarray, v: np.ndarray,
+def achieved(controller: ffct.Controller, q: np.ndarray, v: np.ndarray,
              tau: np.ndarray) -> np.ndarray:
     """The task acceleration the free-floating robot gets from ``tau`` (world axes)."""
-    qdd = FreeFloatingPlant(controller.robot).forward_dynamics(q, v, tau)
+    qdd = ffct.FreeFloatingPlant(controller.robot).forward_dynamics(q, v, tau)
     return endpoint_measure(controller)(q, v, qdd)  # J qdd + J-dot v, LOCAL_WORLD_ALIGNED
 
 
@@ -45,7 +37,7 @@ def main() -> None:
     """Posture, limits and damping on the 7-DoF spacecraft arm."""
     np.set_printoptions(precision=3, suppress=True)
     robot = ffct.load("spacecraft-7dof")
-    task = [EndpointTask("arm_tool", "position")]  # 3 rows, 7 joint columns
+    task = [ffct.EndpointTask("arm_tool", "position")]  # 3 rows, 7 joint columns
     q = ffct.ready_configuration(robot)
     v = np.zeros(robot.nv)
     v[robot.joint_v] = 0.2  # every joint turning at 0.2 rad/s
@@ -54,8 +46,8 @@ def main() -> None:
     # 1. Posture: the task is met exactly with either objective; the joints differ.
     q_ref = robot.q_from_angles({"arm_joint2": 30, "arm_joint4": -60}, degrees=True)
     for label, posture in (("damp joint velocities", None),
-                           ("pull towards q_ref", Posture(q_ref, kp=4.0, kv=2.0))):
-        ctrl = FullOrderController(robot, task, posture=posture)
+                           ("pull towards q_ref", ffct.Posture(q_ref, kp=4.0, kv=2.0))):
+        ctrl = ffct.FullOrderController(robot, task, posture=posture)
         res = ctrl.compute(q, v, a_des)
         error = np.abs(achieved(ctrl, q, v, res.tau) - a_des).max()
         print(f"posture: {label:22s} joint qdd {res.qdd[robot.joint_v]}, "
@@ -64,22 +56,22 @@ def main() -> None:
 
     # 2. Torque limits: what does this acceleration cost without limits?
     big = np.array([0.0, 0.0, 4.0])
-    free = FullOrderController(robot, task).compute(q, v, big)
+    free = ffct.FullOrderController(robot, task).compute(q, v, big)
     print(f"\nunlimited: max |tau| = {np.abs(free.tau).max():.2f} N m")
     bound = 0.8 * np.abs(free.tau).max()
-    limited = FullOrderController(robot, task, limits=Limits(torque=bound))
+    limited = ffct.FullOrderController(robot, task, limits=ffct.Limits(torque=bound))
     res = limited.compute(q, v, big)  # redundancy lets the QP shift effort between joints
     error = np.abs(achieved(limited, q, v, res.tau) - big).max()
     print(f"QP, |tau| <= {bound:.2f}: max |tau| = {np.abs(res.tau).max():.2f} N m, "
           f"task error {error:.1e} m/s^2")
     assert np.abs(res.tau).max() <= bound + 1e-6 and error < 1e-6
     try:
-        FullOrderController(robot, task, limits=Limits(torque=0.1)).compute(q, v, big)
+        ffct.FullOrderController(robot, task, limits=ffct.Limits(torque=0.1)).compute(q, v, big)
     except ffct.InfeasibleError as exc:
         print("QP, |tau| <= 0.1 N m, hard task: InfeasibleError:", exc)
     else:
         raise AssertionError("0.1 N m cannot give 4 m/s^2")
-    soft = FullOrderController(robot, task, limits=Limits(torque=0.1, soft_tasks=True))
+    soft = ffct.FullOrderController(robot, task, limits=ffct.Limits(torque=0.1, soft_tasks=True))
     res = soft.compute(q, v, big)
     print(f"QP, |tau| <= 0.1 N m, soft task: max |tau| = {np.abs(res.tau).max():.3f} N m, "
           f"tool gets {achieved(soft, q, v, res.tau)} m/s^2 of {big}")
@@ -87,14 +79,14 @@ def main() -> None:
 
     # 3. Singularity: the arm stretched straight out cannot move its tool along itself.
     straight = robot.q_from_angles({}, degrees=True)  # all joints at zero
-    exact = FullOrderController(robot, task)
+    exact = ffct.FullOrderController(robot, task)
     try:
         exact.compute(straight, np.zeros(robot.nv), a_des)
     except ffct.SingularConfigurationError as exc:
         print("\nstraight arm: SingularConfigurationError:", exc)
     else:
         raise AssertionError("the straight arm is singular")
-    damped = FullOrderController(robot, task, damping=0.05)
+    damped = ffct.FullOrderController(robot, task, damping=0.05)
     res = damped.compute(straight, np.zeros(robot.nv), a_des)
     print(f"damping 0.05: finite torques, max |tau| = {np.abs(res.tau).max():.3f} N m")
     assert np.all(np.isfinite(res.tau))

@@ -32,7 +32,6 @@ from ffct.simulation.plots import (  # noqa: E402
     plot_snapshots,
     plot_tracking,
 )
-from ffct.simulation.scenarios import run_scenario  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -52,9 +51,9 @@ def main(argv: list[str] | None = None) -> None:
 
     runs = {}
     for controller in ("full", "simplified"):
-        runs[controller] = run_scenario("endpoint", robot="planar-two-arm",
-                                        controller=controller, duration=args.duration,
-                                        imperfections=imperfections)
+        runs[controller] = ffct.run_scenario("endpoint", robot="planar-two-arm",
+                                             controller=controller, duration=args.duration,
+                                             imperfections=imperfections)
         m = runs[controller].metrics
         circle = m.position["right endpoint (circle)"]  # per axis: rms, max, peak to peak
         print(f"{controller:>10}: right endpoint peak-to-peak error "

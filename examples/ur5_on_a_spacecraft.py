@@ -22,10 +22,7 @@ from example_robot_data.robots_loader import UR5Loader, getModelPath
 
 import ffct
 from ffct.analysis.open_loop import open_loop_error
-from ffct.controllers import FullOrderController, SimplifiedController
-from ffct.robot import Robot, build_model
-from ffct.simulation import FreeFloatingPlant
-from ffct.tasks import EndpointTask
+from ffct.robot import build_model
 
 
 def ur5_urdf() -> str:
@@ -47,14 +44,14 @@ def main() -> None:
     model = build_model(ur5_urdf(), base="free-flyer")
     bus = pin.Inertia.FromBox(400.0, 1.2, 1.2, 1.0)
     model.inertias[1] = model.inertias[1] + pin.SE3(np.eye(3), np.array([0, 0, -0.5])).act(bus)
-    spacecraft = Robot(model, "free-flyer", endpoints={"arm": "tool0"}, name="ur5-spacecraft",
-                       source="example-robot-data ur5 + 400 kg bus")
+    spacecraft = ffct.Robot(model, "free-flyer", endpoints={"arm": "tool0"},
+                            name="ur5-spacecraft", source="example-robot-data ur5 + 400 kg bus")
 
     # A well-conditioned pose: shoulder lifted, elbow bent, wrist down.
     q = arm.q_from_angles({"shoulder_lift_joint": -60, "elbow_joint": 90,
                            "wrist_1_joint": -120, "wrist_2_joint": -90}, degrees=True)
     v = np.zeros(arm.nv)  # at rest: f_NL = 0, T is all there is
-    tasks = [EndpointTask("tool0", "pose")]  # 6 rows, 6 joints: square
+    tasks = [ffct.EndpointTask("tool0", "pose")]  # 6 rows, 6 joints: square
 
     print(f"{'robot':38s} {'body [kg]':>10s} {'|T - I| simplified':>19s} "
           f"{'|T - I| full-order':>19s}")
@@ -64,9 +61,9 @@ def main() -> None:
         cases.append((f"  ... holding {payload:g} kg", spacecraft.with_payload(
             "tool0", mass=payload, com=(0.0, 0.0, 0.05))))
     for label, robot in cases:
-        plant = FreeFloatingPlant(robot)  # the truth: the same robot, free-floating
-        simple = open_loop_error(SimplifiedController(robot, tasks), plant, q, v)
-        full = open_loop_error(FullOrderController(robot, tasks), plant, q, v)
+        plant = ffct.FreeFloatingPlant(robot)  # the truth: the same robot, free-floating
+        simple = open_loop_error(ffct.SimplifiedController(robot, tasks), plant, q, v)
+        full = open_loop_error(ffct.FullOrderController(robot, tasks), plant, q, v)
         print(f"{label:38s} {robot.body_mass:10.1f} {simple.max_deviation:19.4f} "
               f"{full.max_deviation:19.1e}")
         assert full.max_deviation < 1e-8  # the full-order controller is exact
