@@ -20,6 +20,7 @@ nav:
   - Controllers: controllers.md
   - Cooperative manipulation: cooperative.md
   - Simulation: simulation.md
+  - Visualization: visualization.md
   - Reproducing the paper: reproduction.md
   - Benchmarks: benchmarks.md
   - Examples: examples.md
@@ -38,6 +39,7 @@ nav:
       - ffct.analysis: api/analysis.md
       - ffct.executor: api/executor.md
       - ffct.report: api/report.md
+      - ffct.viz: api/viz.md
       - ffct.bench: api/bench.md
       - ffct.peers: api/peers.md
       - ffct.errors: api/errors.md
@@ -64,12 +66,9 @@ plugins:
             extensions:
               - griffe_sphinx  # `#:` comments document module and class attributes
               # Sphinx roles, literal blocks and simple tables -> Markdown. References
-              # that resolve nowhere fail the build, except in modules being rewritten
-              # (lenient: reported at INFO level); empty this list once they land.
-              - docs/_griffe/rst_markup.py:RstMarkup:
-                  lenient:
-                    - ffct.controllers
-                    - ffct.simulation.integrators
+              # that resolve nowhere fail the build (options: lenient: [module, ...]
+              # reports them at INFO level instead, for modules being rewritten).
+              - docs/_griffe/rst_markup.py:RstMarkup
             show_source: false
             show_root_heading: true
             show_root_full_path: true

@@ -18,8 +18,8 @@ A controller is only a choice of rows and columns, made in one place,
   :meth:`Controller._body_acceleration` (zero: Eq. 9; known: Eq. 13), while the
   body velocity stays in the drifts and in RNEA (Eq. 11).
 
-Cooperative controllers add closure rows to the hard rows (:meth:`_constraint_rows`)
-and distribute the grasp wrenches after RNEA (:meth:`_finish`). The QP path (limits)
+Cooperative controllers add closure rows to the hard rows (``Controller._constraint_rows``)
+and distribute the grasp wrenches after RNEA (``Controller._finish``). The QP path (limits)
 solves the same Equation. Bad input becomes :class:`~ffct.errors.ConfigurationError`
 without checks on the happy path: Pinocchio checks sizes, and a non-finite input shows
 up as a NaN condition number, which triggers the diagnosis.
