@@ -55,6 +55,12 @@ def test_examples_index_lists_every_script():
     assert listed == {s.name for s in SCRIPTS}
 
 
+def test_docs_examples_page_includes_every_script():
+    page = (EXAMPLES.parent / "docs" / "examples.md").read_text()
+    included = set(re.findall(r'^--8<-- "examples/([a-z0-9_]+\.py)"$', page, re.MULTILINE))
+    assert included == {s.name for s in SCRIPTS}
+
+
 @pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.stem)
 def test_example_runs(script: Path, tmp_path: Path):
     cwd = tmp_path / "cwd"
