@@ -26,6 +26,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+from types import MappingProxyType
 
 import numpy as np
 import pinocchio as pin
@@ -143,7 +144,7 @@ def _baxter_free_flyer() -> Robot:
 _BAXTER_READY_ARM = {"s0": 0.0, "s1": -30.0, "e0": 0.0, "e1": 60.0, "w0": 0.0, "w1": 30.0,
                      "w2": 0.0}
 
-CATALOG: dict[str, CatalogEntry] = {
+CATALOG: Mapping[str, CatalogEntry] = MappingProxyType({
     e.name: e
     for e in [
         CatalogEntry("planar-two-arm",
@@ -167,7 +168,7 @@ CATALOG: dict[str, CatalogEntry] = {
                       **{f"right_{k}": v for k, v in _BAXTER_READY_ARM.items()}},
                      "example-robot-data"),
     ]
-}
+})
 
 
 def names() -> tuple[str, ...]:

@@ -67,7 +67,10 @@ def test_registries_are_immutable_and_hold_what_they_name():
     assert [s.key for s in report.SECTIONS][:3] == ["summary", "setup", "nominal"]
     assert tuple(scenarios.SCENARIOS) == ("endpoint", "cooperative")
     assert all(scenarios.SCENARIOS[k].name == k for k in scenarios.SCENARIOS)
-    for registry in (scenarios.SCENARIOS, cooperative.CONTROLLERS, bench.VARIANT_NOTES):
+    from ffct import catalog, controllers
+
+    for registry in (scenarios.SCENARIOS, cooperative.CONTROLLERS, bench.VARIANT_NOTES,
+                     catalog.CATALOG, controllers.CONTROLLERS):
         with pytest.raises(TypeError):
             registry["new"] = None  # type: ignore[index]
     assert bench.SUITE_VARIANTS == tuple(v.name for v in bench.VARIANTS)

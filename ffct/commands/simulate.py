@@ -37,9 +37,10 @@ def _configure(p: argparse.ArgumentParser) -> None:
                    help="relative error of the controller's masses (e.g. 0.01)")
     p.add_argument("--physics-rate", type=positive_float, default=1000.0, help="[Hz]")
     p.add_argument("--control-rate", type=positive_float, default=60.0, help="[Hz]")
-    p.add_argument("--integrator", default="rk4", choices=["rk4", "euler"],
-                   help="rk4: Runge-Kutta-Munthe-Kaas of order 4 on the configuration "
-                        "manifold; euler: semi-implicit Euler")
+    p.add_argument("--integrator", default="rk4", choices=["rk4", "rkmk4", "euler"],
+                   help="rk4: the commutator-free Lie-group Runge-Kutta method of order 4 "
+                        "(CF4) on pin.integrate; rkmk4: Runge-Kutta-Munthe-Kaas of order 4 "
+                        "(a cross-check); euler: semi-implicit Euler")
     p.add_argument("--seed", type=non_negative_int, default=0,
                    help="seed of the sensor noise and the vision grid")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
