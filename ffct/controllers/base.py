@@ -59,9 +59,56 @@ from ffct.tasks import (
     state_kinematics,
 )
 
-__all__ = ["ControlResult", "Controller", "Limits", "Posture", "TaskState"]
+__all__ = ["ControlResult", "Controller", "Limits", "Posture", "TaskState", "characteristic_length",
+           "column_scale"]
 
 _F64 = np.dtype(np.float64)
+
+#: Joint types whose velocity coordinates are all translations [m/s].
+_LINEAR_JOINTS = frozenset({"JointModelPX", "JointModelPY", "JointModelPZ",
+                            "JointModelPrismaticUnaligned", "JointModelTranslation"})
+#: Joint types whose first velocity coordinates are translations: how many.
+_LINEAR_LEADING = {"JointModelFreeFlyer": 3, "JointModelPlanar": 2}
+
+
+def characteristic_length(model: pin.Model) -> float:
+    """The radius of gyration of the whole model about its centre of mass [m].
+
+    ``sqrt(trace(I_G) / (2 m))`` at the neutral configuration, with ``I_G`` the
+    rotational inertia of every body together about the common centre of mass (a
+    point mass at distance d gives d). Scaling every length by ``L`` scales it by
+    ``L``; scaling every mass by the same factor leaves it unchanged. 1 m for a model
+    without rotational inertia.
+    """
+    data = model.createData()
+    pin.ccrba(model, data, pin.neutral(model), np.zeros(model.nv))
+    mass = float(data.Ig.mass)
+    trace = float(np.trace(data.Ig.inertia))
+    length = math.sqrt(trace / (2.0 * mass)) if mass > 0.0 and trace > 0.0 else 1.0
+    return length if math.isfinite(length) and length > 0.0 else 1.0
+
+
+def column_scale(model: pin.Model) -> np.ndarray:
+    """The solves' constant column scale (nv,): the characteristic length on linear columns.
+
+    Linear columns (a body's translation, prismatic joints) are accelerations in
+    [m/s^2], angular ones in [rad/s^2]; with ``l`` = :func:`characteristic_length`,
+    column ``j`` of every matrix is multiplied by ``l`` if it is linear, 1 otherwise,
+    before the rows are equilibrated (:mod:`ffct.solve.dense`). A change of length
+    unit then scales the columns uniformly, which the row equilibration absorbs: the
+    condition numbers judged are free of the units of mass and length.
+    """
+    scale = np.ones(model.nv)
+    length = characteristic_length(model)
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        kind = joint.shortname()
+        start = joint.idx_v
+        if kind in _LINEAR_JOINTS:
+            scale[start: start + joint.nv] = length
+        elif kind in _LINEAR_LEADING:
+            scale[start: start + _LINEAR_LEADING[kind]] = length
+    return scale
 
 
 @dataclass(frozen=True, slots=True)
@@ -143,8 +190,9 @@ class Controller:
             :class:`~ffct.errors.SingularConfigurationError` near singularities).
         posture: Secondary objective for redundant task sets (default: damp joint
             velocities with kv = 2 1/s).
-        cond_limit: Largest accepted condition number of a solved matrix (1-norm;
-            the momentum rows are in [kg], the task rows in [m]).
+        cond_limit: Largest accepted condition number of a solved matrix (1-norm,
+            of the equilibrated matrix: free of the units of mass and length, see
+            :mod:`ffct.solve.dense`).
         limits: Joint acceleration and torque limits (solved as a QP).
 
     Raises:
@@ -227,7 +275,8 @@ class Controller:
         weights = np.ones(nv)
         if self.momentum_rows:
             weights[:nb] = 0.0  # the momentum rows determine the body: no posture on it
-        self.structure = Structure.build(nv, free, weights, self.n_momentum, self._blocks(free))
+        self.structure = Structure.build(nv, free, weights, self.n_momentum, self._blocks(free),
+                                         column_scale(self.model))
         self.redundant = any(b.redundant for b in self.structure.blocks)
         if self.limits is not None:
             accel, torque = self._qp_bounds

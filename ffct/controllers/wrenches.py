@@ -21,7 +21,7 @@ import pinocchio as pin
 from ffct.controllers.base import ControlResult
 from ffct.errors import TaskError
 from ffct.objects import CooperativeSystem
-from ffct.solve import COND_LIMIT, check_condition, lu_solve
+from ffct.solve import COND_LIMIT, check_condition, saddle_solve
 
 #: Load-sharing rules for the part of the grasp wrenches the squeeze leaves free.
 LOAD_SHARING = ("min-torque", "equal")
@@ -184,20 +184,16 @@ class WrenchDistribution:
                 if r < 3:
                     xe[3:, k] = np.cross(arm, np.eye(3)[r])
             a, b = -2.0 * xe[self._wrows], _moved(w_obj, origin, mid)[self._wrows]
-        n = c + npas + 1
-        kkt, rhs = np.zeros((n, n)), np.zeros(n)
-        kkt[:c, :c] = a.T @ a
-        rhs[:c] = a.T @ b
-        kkt[c: c + npas, :c] = jc[:, self._pas].T  # the pin joint stays torque-free
-        kkt[:c, c: c + npas] = jc[:, self._pas]
-        rhs[c: c + npas] = force[self._pas]
         # squeeze: sign u . (f_carrier - f_closing) / 2, f_carrier - f_closing =
         # f_obj + 2 (E lambda)_linear
         e = np.where(rows < 3, sign * u[np.minimum(rows, 2)], 0.0)
-        kkt[n - 1, :c] = e
-        kkt[:c, n - 1] = e
-        rhs[n - 1] = self.squeeze - sign * 0.5 * (u @ w_obj[:3])
-        sol, cond = lu_solve(kkt, rhs)
+        constraints = np.empty((c, npas + 1))
+        constraints[:, :npas] = jc[:, self._pas]  # the pin joint stays torque-free
+        constraints[:, npas] = e
+        target = np.empty(npas + 1)
+        target[:npas] = force[self._pas]
+        target[npas] = self.squeeze - sign * 0.5 * (u @ w_obj[:3])
+        sol, cond = saddle_solve(a.T @ a, constraints, a.T @ b, target)
         if not cond <= self.cond_limit:
             check_condition(cond, self.cond_limit, self.what)
         lam = sol[:c]
