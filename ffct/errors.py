@@ -299,3 +299,12 @@ class SaturationWarning(FfctWarning):
 
 class SampledLoopWarning(FfctWarning):
     """The feedback gains make the sampled loop unstable at the chosen control rate."""
+
+
+class ModelErrorWarning(FfctWarning):
+    """A simplified controller's model is far from the robot it controls.
+
+    Issued once per controller, when its a-priori indicator
+    (:class:`~ffct.controllers.simplified.ArmInertiaRatio`) first exceeds the
+    threshold: the body is too light for its accelerations to be neglected.
+    """

@@ -188,6 +188,26 @@ class Trajectory(Reference):
                                _vec3(a, "acceleration"))
 
 
+def check_gains(kp: float, kv: float, what: str = "TaskSpacePD") -> None:
+    """Refuse PD gains that no control rate can make work.
+
+    Args:
+        kp: Position gain [1/s^2].
+        kv: Velocity gain [1/s].
+        what: Name of the gains' owner in the message.
+
+    Raises:
+        ConfigurationError: A gain that is not finite and positive.
+    """
+    for name, value, unit in (("kp", kp, "1/s^2"), ("kv", kv, "1/s")):
+        if not (isinstance(value, (int, float)) and not isinstance(value, bool)
+                and math.isfinite(value) and value > 0):
+            raise ConfigurationError(
+                f"{what}.{name}", f"must be finite and positive [{unit}], got {value!r} (with "
+                f"{name} <= 0 the error dynamics e'' + kv e' + kp e = 0 are unstable or "
+                "undamped whatever the control rate; the paper uses kp = 100, kv = 22)")
+
+
 def pose_error(rotation_ref: np.ndarray, rotation: np.ndarray) -> np.ndarray:
     """Orientation error ``log3(R_ref R^T)`` [rad], world axes."""
     return pin.log3(rotation_ref @ rotation.T)
@@ -198,12 +218,19 @@ class TaskSpacePD:
     """The paper's PD law in task space, Kp = 100 1/s^2 and Kv = 22 1/s by default.
 
     Attributes:
-        kp: Position gain [1/s^2].
-        kv: Velocity gain [1/s].
+        kp: Position gain [1/s^2], finite and positive.
+        kv: Velocity gain [1/s], finite and positive.
+
+    Raises:
+        ConfigurationError: A gain that is not finite and positive (:func:`check_gains`).
     """
 
     kp: float = PAPER_KP
     kv: float = PAPER_KV
+
+    def __post_init__(self) -> None:
+        """Validate the gains when the law is built."""
+        check_gains(self.kp, self.kv)
 
     def full(self, state: TaskState, ref: ReferenceSample) -> np.ndarray:
         """Desired 6D acceleration (linear, angular), LOCAL_WORLD_ALIGNED."""

@@ -144,9 +144,12 @@ def test_simplified_equals_fixed_base_controller_on_a_fixed_base(path, kind, see
 def heavy_spinning_state(robot, rng, spin, body_factor=1e6):
     """Heavy body spinning about a principal axis with its centre of mass at rest.
 
-    Only then does a torque-free body keep a constant twist (no body acceleration):
-    a body tumbling about a non-principal axis accelerates (Euler's equations,
-    independent of its mass scale) and the simplified model's assumption fails.
+    Only then does a torque-free body keep a constant twist in body axes
+    (``body_motion="constant-twist"`` exact); its torque-free motion
+    (``"free-drift"``) is exact for any spin, drift and tumbling (see
+    tests/test_physics_body_motion.py). With the centre of mass off the body origin
+    (the 3D bus) the origin circles the centre of mass, so ``"zero"`` (no inertial
+    acceleration of the origin) is not exact here.
     """
     heavy = robot.with_scaled_masses(body=body_factor)
     q, v = random_state(heavy, rng)
@@ -160,13 +163,14 @@ def heavy_spinning_state(robot, rng, spin, body_factor=1e6):
     return heavy, q, v
 
 
+@pytest.mark.parametrize("motion", ["free-drift", "constant-twist"])
 @pytest.mark.parametrize("name,kind", CASES)
 @given(seed=seeds)
-def test_simplified_is_exact_for_a_massive_spinning_body(robots, name, kind, seed):
+def test_simplified_is_exact_for_a_massive_spinning_body(robots, name, kind, motion, seed):
     rng = np.random.default_rng(seed)
     tasks = endpoint_tasks(robots[name], kind)
     heavy, q, v = heavy_spinning_state(robots[name], rng, spin=1.5)
-    ctrl = SimplifiedController(heavy, tasks)
+    ctrl = SimplifiedController(heavy, tasks, body_motion=motion)
     a_des = rng.standard_normal(ctrl.task_dim)
     acc, _, _ = plant_response(heavy, q, v, ctrl.compute(q, v, a_des).applied_force(), tasks)
     np.testing.assert_allclose(acc, a_des, atol=1e-5)
@@ -182,8 +186,9 @@ def test_body_velocity_matters(robots, name, kind):
     def errors(spin, factor):
         heavy, q, v = heavy_spinning_state(robots[name], np.random.default_rng(11), spin, factor)
         out = []
-        for cls in (SimplifiedController, VelocityNeglectingController):
-            res = cls(heavy, tasks).compute(q, v, a_des)
+        for ctrl in (SimplifiedController(heavy, tasks, body_motion="free-drift"),
+                     VelocityNeglectingController(heavy, tasks)):
+            res = ctrl.compute(q, v, a_des)
             acc, _, _ = plant_response(heavy, q, v, res.applied_force(), tasks)
             out.append(np.abs(acc - a_des).max())
         return out
@@ -221,10 +226,10 @@ def test_known_body_acceleration_is_exact_when_the_body_follows_it(robots, name,
         list(t.rows)] for t in ctrl.tasks])
     np.testing.assert_allclose(acc, a_des, atol=1e-8)
     np.testing.assert_allclose(res.qdd, qdd, atol=1e-8)
-    # per-step override of the constant
+    # per-step override of the constant: qdd_b = 0 is the constant-twist assumption
     res2 = ctrl.compute(q, v, a_des, body_accel=np.zeros(nb))
-    np.testing.assert_allclose(res2.tau, SimplifiedController(robot, tasks).compute(
-        q, v, a_des).tau, atol=1e-10)
+    np.testing.assert_allclose(res2.tau, SimplifiedController(
+        robot, tasks, body_motion="constant-twist").compute(q, v, a_des).tau, atol=1e-10)
 
 
 # ---------------------------------------------------------------- redundancy
@@ -241,11 +246,13 @@ def test_redundant_tasks_take_the_least_norm_posture_solution(robots):
     d = robot.model.createData()
     pin.computeJointJacobiansTimeVariation(robot.model, d, q, v)
     x0 = 9.0 * pin.difference(robot.model, q, posture.q_ref) - 6.0 * v
+    # the body as Eq. (9) assumes it: no inertial acceleration, qdd_b = [-w x v, 0]
+    qdd_b = np.r_[-np.cross(v[3:6], v[:3]), np.zeros(3)]
     for arm, sl in zip(robot.arms, (slice(0, 6), slice(6, 12)), strict=True):
         jac = pin.getFrameJacobian(robot.model, d, arm.endpoint_id, LWA)
         djac = pin.getFrameJacobianTimeVariation(robot.model, d, arm.endpoint_id, LWA)
         cols = list(arm.v_indices)
-        b = a_des[sl] - djac @ v
+        b = a_des[sl] - djac @ v - jac[:, :6] @ qdd_b
         x = x0[cols] + np.linalg.pinv(jac[:, cols]) @ (b - jac[:, cols] @ x0[cols])
         np.testing.assert_allclose(res.qdd[cols], x, atol=1e-9)
     # the full-order controller resolves it the same way, and stays exact on the plant

@@ -293,19 +293,26 @@ def spinning_state(system, rng, spin):
     return q, v
 
 
+@pytest.mark.parametrize("motion", ["free-drift", "constant-twist"])
 @pytest.mark.parametrize("name,kind", CASES)
 @given(seed=seeds)
-def test_simplified_is_exact_for_a_massive_spinning_body(systems, name, kind, seed):
+def test_simplified_is_exact_for_a_massive_spinning_body(systems, name, kind, motion, seed):
+    """A heavy body spinning about a principal axis through its resting centre of mass.
+
+    Its twist is then constant in body axes ("constant-twist", qdd_b = 0), which is
+    its torque-free motion ("free-drift"); with the centre of mass off the body
+    origin (the 3D bus) the origin circles it, so "zero" is not exact here.
+    """
     rng = np.random.default_rng(seed)
     heavy = systems[name].with_scaled_masses(body=1e6)
     q, v = spinning_state(heavy, rng, spin=1.5)
-    ctrl = CooperativeSimplifiedController(heavy, kind)
+    ctrl = CooperativeSimplifiedController(heavy, kind, body_motion=motion)
     a_des = random_desired(ctrl, rng)
     res = ctrl.compute(q, v, a_des)
     plant = ClosedChainPlant(heavy)
     acc = plant.object_acceleration(q, v, plant.forward_dynamics(q, v, res.tau))
     np.testing.assert_allclose(acc[list(ctrl.tasks[0].rows)], a_des, atol=1e-5)
-    np.testing.assert_allclose(res.qdd[: heavy.body_nv], 0.0)  # Eq. (9)
+    np.testing.assert_allclose(res.qdd[: heavy.body_nv], 0.0, atol=1e-12)  # constant twist
 
 
 @pytest.mark.parametrize("name,kind", CASES)
@@ -358,9 +365,12 @@ def test_redundancy_is_resolved_with_the_posture(systems, plants):
     weight = np.diag(np.r_[np.zeros(nb), np.ones(nv - nb)])
     kkt = np.block([[weight, a.T], [a, np.zeros((a.shape[0],) * 2)]])
     ref_full = np.linalg.solve(kkt, np.r_[weight @ x0, b])[:nv]
-    # simplified: body acceleration zero, least change from the posture
+    # simplified: no inertial body acceleration (Eq. 9: qdd_b = [-w x v, 0] in body
+    # axes), least change from the posture
+    qdd_b = np.r_[-np.cross(v[3:6], v[:3]), np.zeros(3)]
     am = a_task[:, nb:]
-    ref_simple = np.r_[np.zeros(nb), x0[nb:] + np.linalg.pinv(am) @ (b_task - am @ x0[nb:])]
+    b_simple = b_task - a_task[:, :nb] @ qdd_b
+    ref_simple = np.r_[qdd_b, x0[nb:] + np.linalg.pinv(am) @ (b_simple - am @ x0[nb:])]
     for cls, ref in ((CooperativeFullOrderController, ref_full),
                      (CooperativeSimplifiedController, ref_simple)):
         res = cls(system, posture=posture).compute(q, v, a_des)

@@ -41,13 +41,16 @@ def test_gains_that_no_rate_can_make_work_are_refused(kp, kv, bad):
     with pytest.raises(ConfigurationError, match=rf"TaskSpacePD\.{bad}: must be finite and "
                        r"positive .* the paper uses kp = 100, kv = 22"):
         check_gains(kp, kv)
-    # the simulator finds the gains of a Tracker and refuses them before running
+    # the feedback law refuses them when it is built, so no run can start with them
+    with pytest.raises(ConfigurationError, match=rf"TaskSpacePD\.{bad}: must be finite and "
+                       r"positive .* the paper uses kp = 100, kv = 22"):
+        TaskSpacePD(kp, kv)
+    # and the simulator checks the gains of a Tracker again before running
     setup = scenario("endpoint").build("planar-two-arm", "full", Imperfections(),
-                                       TaskSpacePD(kp, kv))
+                                       TaskSpacePD())
+    object.__setattr__(setup.tracker.pd, bad, kp if bad == "kp" else kv)
     with pytest.raises(ConfigurationError, match=rf"TaskSpacePD\.{bad}"):
         Simulator(setup.plant, setup.tracker.step, setup.monitors)
-    with pytest.raises(ConfigurationError, match=rf"TaskSpacePD\.{bad}"):
-        run_scenario("endpoint", "planar-two-arm", "full", 1.0, pd=TaskSpacePD(kp, kv))
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [

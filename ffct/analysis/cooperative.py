@@ -8,6 +8,7 @@ Eq. (17) does for a 6.9 kg object held by both arms.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,7 +17,7 @@ from ffct.controllers.cooperative import (
     CooperativeFullOrderController,
     CooperativeSimplifiedController,
 )
-from ffct.errors import ConfigurationError
+from ffct.errors import ConfigurationError, ModelErrorWarning
 
 __all__ = ["ObjectOpenLoop", "object_open_loop"]
 
@@ -73,7 +74,9 @@ def object_open_loop(controller: CooperativeFullOrderController | CooperativeSim
     m = len(rows)
 
     def response(a_des: np.ndarray) -> np.ndarray:
-        res = controller.compute(q, v, a_des)
+        with warnings.catch_warnings():  # the a-priori indicator: T measured here instead
+            warnings.simplefilter("ignore", ModelErrorWarning)
+            res = controller.compute(q, v, a_des)
         qdd = plant.forward_dynamics(q, v, res.tau)  # type: ignore[attr-defined]
         return plant.object_acceleration(q, v, qdd)[rows]  # type: ignore[attr-defined]
 

@@ -55,6 +55,7 @@ within a row type.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -62,7 +63,12 @@ import numpy as np
 import pinocchio as pin
 
 from ffct.controllers.base import Controller
-from ffct.errors import ClosedFormUnavailableError, ConfigurationError, NotAffineError
+from ffct.errors import (
+    ClosedFormUnavailableError,
+    ConfigurationError,
+    ModelErrorWarning,
+    NotAffineError,
+)
 from ffct.robot import Robot
 from ffct.simulation.plant import FreeFloatingPlant, Plant
 from ffct.solve import check_condition
@@ -304,7 +310,9 @@ def open_loop_error(
     m = controller.task_dim
 
     def actual(a_des: np.ndarray) -> np.ndarray:
-        res = controller.compute(q, v, a_des, **kwargs)
+        with warnings.catch_warnings():  # the a-priori indicator: T measured here instead
+            warnings.simplefilter("ignore", ModelErrorWarning)
+            res = controller.compute(q, v, a_des, **kwargs)
         qdd = plant.forward_dynamics(q, v, res.tau)
         out = np.asarray(measure(q, v, qdd), dtype=float).reshape(-1)
         return out

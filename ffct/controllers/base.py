@@ -22,14 +22,16 @@ Cooperative controllers add closure rows to the hard rows (:meth:`_constraint_ro
 and distribute the grasp wrenches after RNEA (:meth:`_finish`). The QP path (limits)
 solves the same Equation. Bad input becomes :class:`~ffct.errors.ConfigurationError`
 without checks on the happy path: Pinocchio checks sizes, and a non-finite input shows
-up as a NaN condition number, which triggers the diagnosis.
+up as a NaN condition number, which triggers the diagnosis. The one check made at
+every step is the norm of q's unit blocks (a quaternion, a planar (cos, sin) pair):
+Pinocchio accepts a non-unit one and silently scales the rotation it stands for.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
@@ -37,6 +39,7 @@ import pinocchio as pin
 from ffct.controllers.options import Limits, Posture, limit_bounds
 from ffct.errors import ConfigurationError, FfctError, TaskError
 from ffct.robot import Robot
+from ffct.robot.state import UNIT_NORM_TOL
 from ffct.solve import (
     COND_LIMIT,
     Equation,
@@ -121,11 +124,18 @@ class ControlResult:
         qdd: Generalized accelerations the controller planned, (nv,). The body block
             is Pinocchio's (body-frame spatial acceleration for a free-flyer).
         body_nv: Number of body rows (6, 3, or 0 for a fixed base).
+        arm_inertia_ratio: The simplified controllers' a-priori indicator of their
+            model error at this state
+            (:class:`~ffct.controllers.simplified.ArmInertiaRatio`: the arms'
+            locked inertia over the body's, summed over the body's directions of
+            motion; it bounds the relative error of the arms' accelerations in
+            their kinetic-energy norm). ``None`` for the other controllers.
     """
 
     generalized_force: np.ndarray
     qdd: np.ndarray
     body_nv: int
+    arm_inertia_ratio: float | None = field(default=None, kw_only=True)
 
     @property
     def tau(self) -> np.ndarray:
@@ -213,6 +223,9 @@ class Controller:
     neglects_body_velocity: bool = False
     #: Whether the structured algorithm eliminates the body columns.
     structured: bool = False
+    #: Whether the kinematics pass computes the composite inertias (``oYcrb``), for
+    #: :meth:`_indicator`.
+    composite_inertia: bool = False
     #: The solve of the Equation, ``solver(eq, damping, structured) -> Solution``: the
     #: numpy/LAPACK reference; a compiled backend with the same signature replaces it.
     solver: Callable[[Equation, float, bool], Solution] = staticmethod(solve_equation)
@@ -245,6 +258,8 @@ class Controller:
                                                                        strict=True))
         self._desired_shape = (self.task_dim,)
         self._needs = kinematics_needed(self.tasks)
+        # q's unit-norm blocks (quaternions, (cos, sin) pairs), checked at every step
+        self._unit_blocks = tuple((b.start, b.stop) for b in robot.unit_blocks)
         self._zero = _frozen_zeros(self.nv)
         self._no_rows = Rows(np.zeros((0, self.nv)), np.zeros(0))
         self.limits = limits
@@ -308,7 +323,9 @@ class Controller:
                 the full-order controller, ``body_accel`` for the simplified ones).
 
         Raises:
-            ConfigurationError: Wrong sizes, NaN or infinite inputs, unknown inputs.
+            ConfigurationError: Wrong sizes, NaN or infinite inputs, unknown inputs, a
+                quaternion or (cos, sin) pair in ``q`` whose norm is off 1 by more than
+                :data:`~ffct.robot.state.UNIT_NORM_TOL` (the message names the entries).
             SingularConfigurationError: A (nearly) singular Jacobian equation.
             InfeasibleError: Limits that the tasks cannot meet (with ``limits``).
         """
@@ -320,6 +337,10 @@ class Controller:
         try:
             if type(q) is not np.ndarray or q.dtype is not _F64:
                 q = np.asarray(q, dtype=float)
+            for start, stop in self._unit_blocks:  # a non-unit quaternion scales rotations
+                part = q[start:stop]
+                if abs(math.sqrt(part @ part) - 1.0) > UNIT_NORM_TOL:
+                    self.robot.check_q(q)  # raises, naming the entries
             if type(v) is not np.ndarray or v.dtype is not _F64:
                 v = np.asarray(v, dtype=float)
             eq = self.equation(q, v, a, **inputs)
@@ -361,7 +382,7 @@ class Controller:
         # momentum-rate rows (Eq. 7) or none; body columns solved for, or fixed at the
         # assumed body acceleration (Eq. 9: zero, Eq. 13: known).
         hard, target = self._momentum(momentum_rate) if self.momentum_rows else ([], None)
-        fixed = self._zero if self.solves_body else self._fixed(q, v, body_accel)
+        fixed = self._zero if self.solves_body else self._fixed(q, v_model, body_accel)
         constraint = self._constraint_rows()
         if constraint is not None:  # closed chains: exact closure rows
             hard.append(constraint)
@@ -398,9 +419,11 @@ class Controller:
         """The step's one kinematics pass: every row reads ``self.data`` afterwards."""
         model, data = self.model, self.data
         pin.forwardKinematics(model, data, q, v_model, self._zero)  # drifts: qdd = 0
-        if self.momentum_rows:
-            pin.computeCentroidalMap(model, data, q)  # A_g, and the joint Jacobians
-            pin.computeCentroidalMomentumTimeVariation(model, data)  # A_g-dot v at qdd = 0
+        if self.momentum_rows or self.composite_inertia:
+            # A_g, the joint Jacobians, and the composite inertias (oYcrb)
+            pin.computeCentroidalMap(model, data, q)
+            if self.momentum_rows:
+                pin.computeCentroidalMomentumTimeVariation(model, data)  # A_g-dot v, qdd = 0
         else:
             pin.computeJointJacobians(model, data)
         if self._needs:
@@ -415,8 +438,16 @@ class Controller:
         return v_model
 
     def _body_acceleration(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """The assumed body block of qdd where the body columns are fixed: zero (Eq. 9)."""
+        """The assumed body block of qdd where the body columns are fixed, at velocity ``v``.
+
+        ``v`` is the model's velocity (the body's is zero in the velocity ablation).
+        Here zero; the simplified controllers choose (``body_motion``, Eq. 9; Eq. 13).
+        """
         return self._zero[: self.nb]
+
+    def _indicator(self) -> float | None:
+        """The step's a-priori model-error indicator (the simplified controllers'), or None."""
+        return None
 
     def _constraint_rows(self) -> Rows | None:
         """Hard rows after the momentum rows (closure rows of a closed chain); none here."""
@@ -424,7 +455,7 @@ class Controller:
 
     def _finish(self, force: np.ndarray, qdd: np.ndarray, eq: Equation) -> ControlResult:
         """The step's result from RNEA's generalized force (``self.data`` after RNEA)."""
-        return ControlResult(force, qdd, self.nb)
+        return ControlResult(force, qdd, self.nb, arm_inertia_ratio=self._indicator())
 
     # ---------------------------------------------------------------- inputs
     def _momentum_rate(self, momentum_rate: object) -> np.ndarray:

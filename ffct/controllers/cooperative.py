@@ -18,9 +18,10 @@ rows (:meth:`ClosedChain._constraint_rows`), then the grasp-wrench distribution
       [ J_c ] qdd =  [ 0         - J_c-dot v ]
       [ J_o ]        [ a_o_des   - J_o-dot v ]
 
-- Simplified (Eqs. 9-12 with the object): body acceleration assumed, body velocity
-  kept in the drift terms and in RNEA; the closure and object rows over the joint
-  columns (the arms, and the object's pin joint for two point grasps), one block.
+- Simplified (Eqs. 9-12 with the object): body acceleration assumed (``body_motion``,
+  default Eq. 9's zero inertial acceleration), body velocity kept in the drift terms
+  and in RNEA; the closure and object rows over the joint columns (the arms, and the
+  object's pin joint for two point grasps), one block.
 
 Inverse dynamics on the system model includes the object's inertia.
 :func:`ffct.analysis.cooperative.object_open_loop` measures ``T`` and ``f_NL`` of the
@@ -35,6 +36,7 @@ import numpy as np
 import pinocchio as pin
 
 from ffct.controllers.base import Posture
+from ffct.controllers.body_motion import DEFAULT_BODY_MOTION
 from ffct.controllers.full_order import FullOrderController
 from ffct.controllers.simplified import SimplifiedController
 from ffct.controllers.wrenches import LOAD_SHARING, CooperativeResult, WrenchDistribution
@@ -117,7 +119,8 @@ class ClosedChain:
     def _finish(self, force: np.ndarray, qdd: np.ndarray, eq: Equation) -> CooperativeResult:
         closure = eq.hard.jacobian[self.n_momentum: self.n_momentum + self.closure_dim]
         grasp, squeeze = self.wrenches(self.data, force, closure)  # type: ignore[attr-defined]
-        return CooperativeResult(force, qdd, self.nb, grasp, squeeze, self.system.actuated_v)
+        return CooperativeResult(force, qdd, self.nb, grasp, squeeze, self.system.actuated_v,
+                                 arm_inertia_ratio=self._indicator())  # type: ignore[attr-defined]
 
 
 class CooperativeFullOrderController(ClosedChain, FullOrderController):
@@ -175,6 +178,8 @@ class CooperativeSimplifiedController(ClosedChain, SimplifiedController):
         load_sharing: "min-torque" (default) or "equal"; see
             :class:`~ffct.controllers.wrenches.WrenchDistribution`.
         squeeze: Squeeze setpoint [N].
+        body_motion: What the body is assumed to do: "zero" (default, Eq. 9),
+            "free-drift" or "constant-twist" (:mod:`ffct.controllers.body_motion`).
         damping: Damped least squares on the object rows (the closure stays exact).
         posture: Secondary objective for redundant systems.
         cond_limit: Largest accepted condition number.
@@ -189,13 +194,13 @@ class CooperativeSimplifiedController(ClosedChain, SimplifiedController):
 
     def __init__(self, system: CooperativeSystem, kind: str | None = None, *,
                  load_sharing: str = "min-torque", squeeze: float = 0.0,
-                 damping: float = 0.0, posture: Posture | None = None,
-                 cond_limit: float = COND_LIMIT) -> None:
+                 body_motion: str = DEFAULT_BODY_MOTION, damping: float = 0.0,
+                 posture: Posture | None = None, cond_limit: float = COND_LIMIT) -> None:
         kind = _check_system(system, kind, False, "cooperative simplified")
         self._closed_chain(system, load_sharing, squeeze, cond_limit, self.name)
         super().__init__(system.assembly, [EndpointTask(system.object_frame, kind)],
-                         split_arms=False, damping=damping, posture=posture,
-                         cond_limit=cond_limit)
+                         body_motion=body_motion, split_arms=False, damping=damping,
+                         posture=posture, cond_limit=cond_limit)
 
 
 #: The cooperative controllers by the names reports use.

@@ -3,12 +3,19 @@
 The paper's Eqs. (9)-(12). Rows are the task rows only, columns the joint columns
 only: for endpoint tasks the Jacobian is the fixed-base arm Jacobian (Eq. 10). The
 body columns are fixed at the assumed body acceleration
-(:meth:`SimplifiedController._body_acceleration`, zero: Eq. 9); the drifts (Eq. 11)
-and inverse dynamics use the full state, body velocity included, and the body rows
-of RNEA are a residual to report, never to apply. The choice is made in
+(:meth:`SimplifiedController._body_acceleration`, chosen by ``body_motion``, see
+:mod:`ffct.controllers.body_motion`; default ``"zero"``, Eq. 9: no inertial
+acceleration of the body frame); the drifts (Eq. 11) and inverse dynamics use the
+full state, body velocity included, and the body rows of RNEA are a residual to
+report, never to apply. The choice is made in
 :meth:`~ffct.controllers.base.Controller.equation` (``solves_body = False``). When
 tasks of different arms share no joints, each arm's block is solved on its own (the
 paper's two 7 x 7 solves instead of one 20 x 20).
+
+Every step also reports how far the simplification may be from the truth, before any
+plant is consulted: :attr:`~ffct.controllers.base.ControlResult.arm_inertia_ratio`
+(:class:`ArmInertiaRatio`), and warns once per controller
+(:class:`~ffct.errors.ModelErrorWarning`) above :data:`ARM_INERTIA_WARNING`.
 
 Variants, each a few lines on top of :class:`SimplifiedController`:
 
@@ -20,15 +27,81 @@ Variants, each a few lines on top of :class:`SimplifiedController`:
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
+import pinocchio as pin
 
 from ffct.controllers.base import Controller, Limits, Posture
-from ffct.errors import TaskError
+from ffct.controllers.body_motion import BODY_MOTIONS, DEFAULT_BODY_MOTION, BodyMotion
+from ffct.errors import ModelErrorWarning, TaskError
 from ffct.robot import Robot
 from ffct.solve import COND_LIMIT
 from ffct.tasks import Task
+
+__all__ = [
+    "ARM_INERTIA_WARNING",
+    "BODY_MOTIONS",
+    "ArmInertiaRatio",
+    "KnownBodyAccelerationController",
+    "SimplifiedController",
+    "VelocityNeglectingController",
+    "decompose",
+]
+
+#: Above this :class:`ArmInertiaRatio` a simplified controller warns (once).
+ARM_INERTIA_WARNING = 20.0
+
+
+class ArmInertiaRatio:
+    """The simplified model's a-priori error indicator: the arms' inertia over the body's.
+
+    ``rho_tr = trace(Y_b^-1 Y_a(q))``, with ``Y_b`` the body's own spatial inertia
+    and ``Y_a(q) = M_bb(q) - Y_b`` that of everything else (arms, payloads, a held
+    object) locked rigid, both about the body origin in body axes (planar: the
+    (x, y, theta) block). It reads the composite inertia ``M_bb(q)`` (the body block
+    of the mass matrix) that the kinematics pass computes, so it costs a 36-term dot
+    product per step.
+
+    What it bounds. With ``rho = lambda_max(Y_b^-1 Y_a)`` (the largest ratio of the
+    arms' to the body's kinetic energy over the directions of body motion;
+    ``rho <= rho_tr <= body_nv * rho``), the matrix
+    ``E = M_mm^-1 M_mb M_bb^-1 M_bm`` by which the body's reaction reduces the arms'
+    inertia (the joint-space inertia is ``M_mm (I - E)``) has eigenvalues in
+    ``[0, rho / (1 + rho)]``, because ``M_mb M_bb^-1 M_bm <= M_mm`` restricted to the
+    arms' share ``Y_a`` of ``M_bb = Y_b + Y_a``. Hence for a simplified plan
+    ``qdd^`` at rest (torques ``M_mm qdd^``) the plant's joint accelerations
+    ``qdd = (I - E)^-1 qdd^`` satisfy, in the arms' kinetic-energy norm
+    ``|x|_M = sqrt(x^T M_mm x)``::
+
+        |qdd - qdd^|_M <= rho |qdd^|_M <= rho_tr |qdd^|_M
+
+    and the neglected body acceleration ``|qdd_b|_{M_bb} <= sqrt(rho / (1 + rho)) (1 +
+    rho) |qdd^|_M``. The endpoint error ``T - I`` is this joint-space error seen through
+    the arm Jacobian, so it grows further near kinematic singularities; away from
+    them it is far below the bound (the paper's robot: ``rho_tr`` 0.35, max ``|T - I|``
+    0.003; ``spacecraft-dual-7dof`` 2.0 and 0.035; UR5 on its 4 kg base about 1700
+    and 1.9).
+
+    Args:
+        robot: The controller's robot (free-flyer or planar; a fixed base has none).
+    """
+
+    def __init__(self, robot: Robot) -> None:
+        self.joint = robot.body_joint_id
+        nb = robot.body_nv
+        spatial = robot.model.inertias[self.joint].matrix()
+        select = np.eye(6)[:, [0, 1, 5]] if robot.base == "planar" else np.eye(6)
+        body = select.T @ spatial @ select
+        # trace(Y_b^-1 S^T M S) = sum(K * M) with K = S Y_b^-1 S^T (symmetric)
+        self._weights = select @ np.linalg.inv(body) @ select.T
+        self._nb = float(nb)
+
+    def __call__(self, data: pin.Data) -> float:
+        """``rho_tr`` from ``data`` after ``pin.computeCentroidalMap`` (``oYcrb``, ``oMi``)."""
+        composite = data.oMi[self.joint].actInv(data.oYcrb[self.joint]).matrix()
+        return float(np.vdot(self._weights, composite)) - self._nb
 
 
 def decompose(task_columns: Sequence[Sequence[int]], task_slices: Sequence[slice],
@@ -71,23 +144,41 @@ class SimplifiedController(Controller):
     Args:
         robot: The controller's robot model.
         tasks: Tasks (:mod:`ffct.tasks`).
+        body_motion: What the body is assumed to do (:data:`BODY_MOTIONS`): ``"zero"``
+            (default, the paper's Eq. 9: no inertial acceleration of the body frame),
+            ``"free-drift"`` (the body's own torque-free motion) or
+            ``"constant-twist"`` (the body twist constant in body axes, an ablation).
         split_arms: Solve independent arms separately (default True, as the paper).
         damping, posture, cond_limit, limits: See
             :class:`~ffct.controllers.base.Controller`.
 
     ``compute(..., body_accel=...)`` takes a known body acceleration for one step
-    (Eq. 13) instead of the assumed one.
+    (Eq. 13) instead of the assumed one. Results carry ``arm_inertia_ratio``
+    (:class:`ArmInertiaRatio`); the first step above :data:`ARM_INERTIA_WARNING`
+    issues a :class:`~ffct.errors.ModelErrorWarning`.
+
+    Raises:
+        TaskError: Unknown ``body_motion``, or tasks the blocks cannot solve.
     """
 
     name = "simplified"
     matrix_name = "arm Jacobian"
     inputs = ("body_accel",)
     solves_body = False
+    composite_inertia = True
 
     def __init__(self, robot: Robot, tasks: Sequence[Task] | Task, *,
-                 split_arms: bool = True, damping: float = 0.0, posture: Posture | None = None,
+                 body_motion: str = DEFAULT_BODY_MOTION, split_arms: bool = True,
+                 damping: float = 0.0, posture: Posture | None = None,
                  cond_limit: float = COND_LIMIT, limits: Limits | None = None) -> None:
         self.split_arms = bool(split_arms)
+        self._ratio: ArmInertiaRatio | None = None
+        if isinstance(robot, Robot):  # (else the base class raises the error)
+            self._motion = BodyMotion(robot, body_motion)
+            self._ratio = ArmInertiaRatio(robot) if robot.body_nv else None
+        self.body_motion = body_motion
+        self.composite_inertia = self._ratio is not None
+        self._warned = False
         super().__init__(robot, tasks, damping=damping, posture=posture, cond_limit=cond_limit,
                          limits=limits)
         self.blocks = self.structure.blocks
@@ -104,8 +195,25 @@ class SimplifiedController(Controller):
         return [((), rows, cols) for rows, cols in parts]
 
     def _body_acceleration(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """The assumed body block of qdd: zero, the paper's Eq. (9)."""
-        return self._zero[: self.nb]
+        """The assumed body block of qdd, by :attr:`body_motion` (Eq. 9 by default)."""
+        return self._motion(v)
+
+    def _indicator(self) -> float | None:
+        """:class:`ArmInertiaRatio` at this step, and the warning the first time it is large."""
+        if self._ratio is None:
+            return None
+        ratio = self._ratio(self.data)
+        if ratio > ARM_INERTIA_WARNING and not self._warned:
+            self._warned = True
+            warnings.warn(ModelErrorWarning(
+                f"{self.name} controller on robot '{self.robot.name}': the arms' inertia is "
+                f"large against the body's (arm_inertia_ratio {ratio:.3g} > "
+                f"{ARM_INERTIA_WARNING:g}), so the body accelerations this controller "
+                "neglects are of the order of the arms' own and its endpoint errors of the "
+                "order of the commanded accelerations; use FullOrderController (or give "
+                "the body a known acceleration, KnownBodyAccelerationController)"),
+                stacklevel=4)
+        return ratio
 
 
 class KnownBodyAccelerationController(SimplifiedController):
@@ -127,8 +235,11 @@ class KnownBodyAccelerationController(SimplifiedController):
     name = "known-body-accel"
 
     def __init__(self, robot: Robot, tasks: Sequence[Task] | Task,
-                 body_accel: np.ndarray | None = None, **kwargs: object) -> None:
-        super().__init__(robot, tasks, **kwargs)  # type: ignore[arg-type]
+                 body_accel: np.ndarray | None = None, *, split_arms: bool = True,
+                 damping: float = 0.0, posture: Posture | None = None,
+                 cond_limit: float = COND_LIMIT, limits: Limits | None = None) -> None:
+        super().__init__(robot, tasks, split_arms=split_arms, damping=damping, posture=posture,
+                         cond_limit=cond_limit, limits=limits)
         self.body_accel = np.zeros(self.nb) if body_accel is None else \
             self._checked_body_accel(body_accel).copy()
 
@@ -142,7 +253,8 @@ class VelocityNeglectingController(SimplifiedController):
 
     Drift and RNEA see the body at rest. Its endpoint error ``f_NL`` (Eq. 14) does
     not vanish as the body grows heavy, and grows with the body's angular velocity:
-    the paper's reason to keep body velocity ("cheap and vital").
+    the paper's reason to keep body velocity ("cheap and vital"). The body motions
+    all coincide here (every one of them is zero for a body at rest).
     """
 
     name = "no-body-velocity"

@@ -28,29 +28,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from ffct.errors import ConfigurationError
+from ffct.feedback import check_gains
 from ffct.robot import Robot
+
+__all__ = ["DEFAULT_DIVERGENCE", "SATURATION_WARNING_FRACTION", "Divergence",
+           "DivergenceCriterion", "DivergenceWatch", "Watched", "actuated_names",
+           "check_gains", "sampled_pd_spectral_radius", "saturation_fractions"]
 
 #: Fraction of control samples with a saturated actuator above which a run warns.
 SATURATION_WARNING_FRACTION = 0.05
-
-
-def check_gains(kp: float, kv: float, what: str = "TaskSpacePD") -> None:
-    """Refuse PD gains that no control rate can make work.
-
-    Args:
-        kp: Position gain [1/s^2].
-        kv: Velocity gain [1/s].
-        what: Name of the gains' owner in the message.
-
-    Raises:
-        ConfigurationError: A gain that is not finite and positive.
-    """
-    for name, value, unit in (("kp", kp, "1/s^2"), ("kv", kv, "1/s")):
-        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-            raise ConfigurationError(
-                f"{what}.{name}", f"must be finite and positive [{unit}], got {value!r} (with "
-                f"{name} <= 0 the error dynamics e'' + kv e' + kp e = 0 are unstable or "
-                "undamped whatever the control rate; the paper uses kp = 100, kv = 22)")
 
 
 def sampled_pd_spectral_radius(kp: float, kv: float, control_rate: float,
