@@ -112,6 +112,18 @@ def add_out_argument(p: argparse.ArgumentParser, default: str, what: str) -> Non
 
 
 # ---------------------------------------------------------------------- robots
+def add_body_motion_argument(p: argparse.ArgumentParser) -> None:
+    """``--body-motion``: what the simplified controllers assume the body does."""
+    from ffct.controllers import BODY_MOTIONS, DEFAULT_BODY_MOTION
+
+    p.add_argument("--body-motion", default=None, choices=list(BODY_MOTIONS),
+                   help="the simplified controllers' assumed body acceleration: zero = the "
+                        "body frame does not accelerate in inertial space (the paper's Eq. "
+                        "9), free-drift = the body's own torque-free motion, constant-twist "
+                        f"= qdd_b = 0 in body axes (an ablation) (default: "
+                        f"{DEFAULT_BODY_MOTION})")
+
+
 def add_robot_arguments(p: argparse.ArgumentParser, nargs: str | None = None,
                         flag: str | None = None, default: str | None = None) -> None:
     """Arguments that select a robot: a catalog name or URDF path, base, endpoints, locks.

@@ -9,6 +9,7 @@ from typing import Any
 
 from ffct.cli import UsageError, command
 from ffct.commands._args import (
+    add_body_motion_argument,
     add_out_argument,
     add_robot_arguments,
     arguments_record,
@@ -30,6 +31,7 @@ def _configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--controller", default="both",
                    help="full | simplified | both (full and simplified, plus the 1%% mass "
                    "error comparison) | any controller name")
+    add_body_motion_argument(p)
     p.add_argument("--duration", type=positive_float, default=10.0, help="simulated time [s]")
     p.add_argument("--imperfections", default="none",
                    help=f"comma-separated presets: {', '.join(PRESETS)}")
@@ -103,6 +105,14 @@ def _simulate(args: argparse.Namespace) -> int:
     if args.controller not in controllers:
         raise UsageError(f"--controller: unknown controller '{args.controller}'; choose "
                          f"from {', '.join(controllers)}")
+    from ffct.simulation.scenarios import scenario
+
+    if args.body_motion is not None:  # the simplified run of "both", or a simplified one
+        chosen = "simplified" if args.controller == "both" else args.controller
+        takes = scenario(args.scenario).body_motion_controllers
+        if chosen not in takes:
+            raise UsageError(f"--body-motion applies to the simplified controllers "
+                             f"({', '.join(takes)}), not to --controller {args.controller}")
     imp = combine(args.imperfections)
     if args.mass_error is not None:
         imp = replace(imp, mass_error=args.mass_error)
@@ -115,8 +125,9 @@ def _simulate(args: argparse.Namespace) -> int:
     comparison = None
     if args.controller == "both":
         for name in ("full", "simplified"):
-            results[name] = run_scenario(args.scenario, robot, name, args.duration, imp,
-                                         settings, progress=bar(name))
+            results[name] = run_scenario(
+                args.scenario, robot, name, args.duration, imp, settings, progress=bar(name),
+                body_motion=args.body_motion if name == "simplified" else None)
         if not imp.any:  # the paper's claim needs the exact models as the reference
             comparison = compare_model_errors(args.scenario, robot, args.duration,
                                               settings=settings,
@@ -126,7 +137,8 @@ def _simulate(args: argparse.Namespace) -> int:
     else:
         results[args.controller] = run_scenario(args.scenario, robot, args.controller,
                                                 args.duration, imp, settings,
-                                                progress=bar(args.controller))
+                                                progress=bar(args.controller),
+                                                body_motion=args.body_motion)
     record = arguments_record(args)
     summary: dict[str, object] = {"arguments": record, "seed": args.seed}
     with RunOutput(args.out, "simulate", record) as run:

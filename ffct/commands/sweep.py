@@ -6,12 +6,14 @@ import argparse
 
 from ffct.cli import UsageError, command
 from ffct.commands._args import (
+    add_body_motion_argument,
     add_out_argument,
     add_robot_arguments,
     arguments_record,
     configuration_from_args,
     describe_configuration,
     jobs,
+    parse_vector,
     positive_float,
     positive_int,
     robot_from_args,
@@ -35,6 +37,11 @@ def _configure(p: argparse.ArgumentParser) -> None:
                    help="endpoint task kind (default: xy for planar robots, else position)")
     p.add_argument("--controller", default="simplified",
                    choices=list(CONTROLLERS), help="controller analysed")
+    add_body_motion_argument(p)
+    p.add_argument("--v", default=None, metavar="V1,V2,...",
+                   help="generalized velocity (nv numbers; a body's twist first, in the body "
+                        "frame: vx, vy, vz, wx, wy, wz, or vx, vy, w planar) (default: zero, "
+                        "where f_NL = 0 and the body motions agree)")
     config = p.add_mutually_exclusive_group()
     config.add_argument("--q", default=None, metavar="Q1,Q2,...",
                         help="configuration vector (nq numbers; a free-flyer's body is x, "
@@ -79,10 +86,20 @@ def _sweep(args: argparse.Namespace) -> int:
         raise UsageError(f"--points must be >= 2, got {args.points}")
     if not args.low < args.high:
         raise UsageError(f"--low must be below --high, got {args.low:g} and {args.high:g}")
+    from ffct.controllers import CONTROLLERS, takes_body_motion
+
+    options = {}
+    if args.body_motion is not None:
+        if not takes_body_motion(args.controller):
+            takes = [n for n in CONTROLLERS if takes_body_motion(n)]
+            raise UsageError(f"--body-motion applies to the simplified controllers "
+                             f"({', '.join(takes)}), not to --controller {args.controller}")
+        options["body_motion"] = args.body_motion
     robot = _payloads(robot_from_args(args.robot, args), args.payload)
     q = configuration_from_args(robot, args.q, args.angles)
-    setup = OpenLoopSetup(robot, tuple(endpoint_tasks(robot, args.kind)), q,
-                          controller=args.controller)
+    v = None if args.v is None else robot.check_v(parse_vector(args.v, "--v"), "--v")
+    setup = OpenLoopSetup(robot, tuple(endpoint_tasks(robot, args.kind)), q, v,
+                          controller=args.controller, options=options)
     where = describe_configuration(robot, q)
     try:
         setup.error()  # the nominal masses: a singular configuration fails here, at once

@@ -8,11 +8,13 @@ one by name.
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable, Mapping, Sequence
 from functools import partial
 from types import MappingProxyType
 
 from ffct.controllers.base import Controller, ControlResult, Limits, Posture, TaskState
+from ffct.controllers.body_motion import BODY_MOTIONS, DEFAULT_BODY_MOTION, BodyMotion
 from ffct.controllers.cooperative import (
     COOPERATIVE_CONTROLLERS,
     CooperativeFullOrderController,
@@ -22,6 +24,8 @@ from ffct.controllers.cooperative import (
 from ffct.controllers.fixed_base import FixedBaseController
 from ffct.controllers.full_order import FullOrderController
 from ffct.controllers.simplified import (
+    ARM_INERTIA_WARNING,
+    ArmInertiaRatio,
     KnownBodyAccelerationController,
     SimplifiedController,
     VelocityNeglectingController,
@@ -41,6 +45,24 @@ CONTROLLERS: Mapping[str, Callable[..., Controller]] = MappingProxyType({
 })
 
 
+def takes_body_motion(factory: Callable[..., Controller] | str) -> bool:
+    """Whether a controller factory (or a name of :data:`CONTROLLERS`) takes ``body_motion=``.
+
+    The simplified controllers do (:mod:`ffct.controllers.body_motion`); the
+    full-order, fixed-base and known-body-acceleration ones (Eq. 13: the body
+    acceleration is given) do not.
+
+    Raises:
+        TaskError: An unknown controller name.
+    """
+    if isinstance(factory, str):
+        if factory not in CONTROLLERS:
+            raise TaskError(f"unknown controller {factory!r}; controllers are: "
+                            f"{', '.join(CONTROLLERS)}")
+        factory = CONTROLLERS[factory]
+    return "body_motion" in inspect.signature(factory).parameters
+
+
 def make_controller(name: str, robot: Robot, tasks: Sequence[Task],
                     **kwargs: object) -> Controller:
     """Build the controller called ``name`` (see :data:`CONTROLLERS`).
@@ -55,8 +77,13 @@ def make_controller(name: str, robot: Robot, tasks: Sequence[Task],
 
 
 __all__ = [
+    "ARM_INERTIA_WARNING",
+    "BODY_MOTIONS",
     "CONTROLLERS",
     "COOPERATIVE_CONTROLLERS",
+    "DEFAULT_BODY_MOTION",
+    "ArmInertiaRatio",
+    "BodyMotion",
     "ControlResult",
     "Controller",
     "CooperativeFullOrderController",
@@ -71,4 +98,5 @@ __all__ = [
     "TaskState",
     "VelocityNeglectingController",
     "make_controller",
+    "takes_body_motion",
 ]

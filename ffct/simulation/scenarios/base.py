@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ffct.controllers import Controller
+from ffct.controllers import BODY_MOTIONS, DEFAULT_BODY_MOTION, Controller
 from ffct.errors import ConfigurationError
 from ffct.feedback import TaskSpacePD, Tracker
 from ffct.robot import Robot
@@ -112,8 +112,9 @@ class ModelErrorComparison:
     runs: dict[str, RunResult] = field(repr=False, default_factory=dict)
 
 
-#: ``build(robot, controller_name, imperfections, pd) -> Setup``.
-Builder = Callable[[RobotSpec, str, Imperfections, TaskSpacePD], Setup]
+#: ``build(robot, controller_name, imperfections, pd, options=None) -> Setup``;
+#: ``options`` are keyword arguments of the controller (``body_motion``).
+Builder = Callable[..., Setup]
 
 
 @dataclass(frozen=True)
@@ -126,7 +127,9 @@ class Scenario:
         robots: Catalog robots it is defined for, or ``None`` for any robot (a
             catalog name, a URDF path or a :class:`~ffct.robot.Robot`).
         controllers: The controller names it runs.
-        build: ``build(robot, controller_name, imperfections, pd) -> Setup``.
+        build: ``build(robot, controller_name, imperfections, pd, options) -> Setup``.
+        body_motion_controllers: The controller names that take ``body_motion``
+            (the simplified ones, :mod:`ffct.controllers.body_motion`).
     """
 
     name: str
@@ -134,6 +137,7 @@ class Scenario:
     robots: tuple[str, ...] | None
     controllers: tuple[str, ...]
     build: Builder = field(repr=False)
+    body_motion_controllers: tuple[str, ...] = ()
 
     def check(self, robot: RobotSpec, controller: str) -> None:
         """Validate a robot and a controller name for this scenario.
@@ -152,10 +156,32 @@ class Scenario:
                                      f"{self.name} scenario runs "
                                      f"{', '.join(self.controllers)}")
 
+    def controller_options(self, controller: str,
+                           body_motion: str | None = None) -> dict[str, object]:
+        """The controller's keyword arguments for a run: ``body_motion`` where it applies.
+
+        Raises:
+            ConfigurationError: An unknown body motion, or one given for a controller
+                that does not assume one (the messages list the valid choices).
+        """
+        if body_motion is None:
+            return {}
+        if body_motion not in BODY_MOTIONS:
+            raise ConfigurationError("body_motion", f"unknown body motion '{body_motion}'; "
+                                     f"choose one of: {', '.join(BODY_MOTIONS)}")
+        if controller not in self.body_motion_controllers:
+            raise ConfigurationError(
+                "body_motion", f"the '{controller}' controller assumes no body motion (it "
+                "solves for the body's acceleration or is given it); body_motion applies to "
+                f"the {self.name} scenario's {', '.join(self.body_motion_controllers)} "
+                "controller(s)")
+        return {"body_motion": body_motion}
+
     def run(self, robot: RobotSpec, controller: str = "full", duration: float = 10.0,
             imperfections: Imperfections | None = None,
             settings: SimulationSettings | None = None, pd: TaskSpacePD | None = None,
-            progress: bool | Callable[[float], None] = False) -> RunResult:
+            progress: bool | Callable[[float], None] = False,
+            body_motion: str | None = None) -> RunResult:
         """Build and simulate the scenario.
 
         Args:
@@ -166,22 +192,27 @@ class Scenario:
             settings: Timing (default the paper's: 1 kHz physics, 60 Hz control, RK4).
             pd: Feedback gains (default the paper's Kp = 100, Kv = 22).
             progress: Show a progress bar (True), or a callback of the simulated time [s].
+            body_motion: The simplified controllers' assumed body motion
+                (:data:`ffct.controllers.BODY_MOTIONS`; default "zero", Eq. 9).
 
         Raises:
             ConfigurationError: A robot or controller the scenario does not take, bad
-                settings.
+                settings, a body motion for a controller that assumes none.
         """
         self.check(robot, controller)
+        options = self.controller_options(controller, body_motion)
         imp = imperfections or Imperfections()
         base = settings or paper_settings()
         settings = SimulationSettings(duration, base.physics_rate, base.control_rate,
                                       base.integrator)
-        setup = self.build(robot, controller, imp, pd or paper_pd())
+        setup = self.build(robot, controller, imp, pd or paper_pd(), options)
         sim = Simulator(setup.plant, setup.tracker.step, setup.monitors, imp,
                         passive=setup.passive)
         label = robot_label(robot)
         meta = {"scenario": self.name, "robot": label, "controller": controller,
                 "label": f"{self.name}/{label}/{controller}"}
+        if controller in self.body_motion_controllers:
+            meta["body_motion"] = body_motion or DEFAULT_BODY_MOTION
         log = sim.run(setup.q0, setup.v0, settings, progress=progress, meta=meta)
         settle = min(setup.settle, duration / 2)
         return RunResult(log, compute_metrics(log, settle, float(log.meta["wall_time"])),
@@ -191,7 +222,8 @@ class Scenario:
                              mass_error: float = 0.01,
                              settings: SimulationSettings | None = None,
                              progress: bool | Callable[[float], None] = False,
-                             runs: dict[str, RunResult] | None = None) -> ModelErrorComparison:
+                             runs: dict[str, RunResult] | None = None,
+                             body_motion: str | None = None) -> ModelErrorComparison:
         """Run full-order, simplified and mass-perturbed full-order, and compare.
 
         The simplification's effect is measured as the deviation between the two
@@ -206,12 +238,15 @@ class Scenario:
             progress: Show progress bars (True), or a callback of the simulated time [s].
             runs: Already simulated exact runs ``{"full": ..., "simplified": ...}`` to
                 reuse.
+            body_motion: The simplified controller's assumed body motion (default
+                "zero", Eq. 9).
         """
         runs = dict(runs or {})
         for controller in ("full", "simplified"):
             if controller not in runs:
-                runs[controller] = self.run(robot, controller, duration, settings=settings,
-                                            progress=progress)
+                runs[controller] = self.run(
+                    robot, controller, duration, settings=settings, progress=progress,
+                    body_motion=body_motion if controller == "simplified" else None)
         runs["full-mass-error"] = self.run(robot, "full", duration,
                                            Imperfections(mass_error=mass_error),
                                            settings=settings, progress=progress)

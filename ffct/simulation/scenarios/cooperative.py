@@ -29,7 +29,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ffct import catalog
-from ffct.controllers import Controller
+from ffct.controllers import Controller, takes_body_motion
 from ffct.controllers.cooperative import (
     CooperativeFullOrderController,
     CooperativeSimplifiedController,
@@ -82,13 +82,13 @@ def cooperative_system(robot: RobotSpec) -> CooperativeSystem:
 
 
 def _build(robot: RobotSpec, controller_name: str, imp: Imperfections,
-           pd: TaskSpacePD) -> Setup:
+           pd: TaskSpacePD, options: Mapping[str, object] | None = None) -> Setup:
     truth = cooperative_system(robot)
     model = truth
     if imp.mass_error:
         k = 1.0 + imp.mass_error
         model = truth.with_scaled_masses(body=k, arms=k, obj=k)
-    controller = CONTROLLERS[controller_name](model)
+    controller = CONTROLLERS[controller_name](model, **(options or {}))
     q0 = truth.q_grasp.copy()
     v0 = np.zeros(truth.nv)
     start = controller.task_state(q0, v0)[0]
@@ -111,4 +111,5 @@ def _build(robot: RobotSpec, controller_name: str, imp: Imperfections,
 #: The cooperative scenario.
 COOPERATIVE = Scenario(
     "cooperative", "both hands move one grasped object around a circle, its orientation "
-    "held (Figs. 8-10)", ROBOTS, tuple(CONTROLLERS), _build)
+    "held (Figs. 8-10)", ROBOTS, tuple(CONTROLLERS), _build,
+    tuple(n for n, f in CONTROLLERS.items() if takes_body_motion(f)))

@@ -22,11 +22,12 @@ PD gains Kp = 100 1/s^2, Kv = 22 1/s at 60 Hz control, 1 kHz physics (the paper)
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 import numpy as np
 
 from ffct import catalog
-from ffct.controllers import CONTROLLERS, make_controller
+from ffct.controllers import CONTROLLERS, make_controller, takes_body_motion
 from ffct.errors import ConfigurationError
 from ffct.feedback import Circle, HoldPoint, Reference, TaskSpacePD, Tracker
 from ffct.robot import Arm, Robot
@@ -90,10 +91,11 @@ def _towards(planar: bool, moving: np.ndarray, held: np.ndarray | None,
 
 
 def _build(robot: RobotSpec, controller_name: str, imp: Imperfections,
-           pd: TaskSpacePD) -> Setup:
+           pd: TaskSpacePD, options: Mapping[str, object] | None = None) -> Setup:
     truth = load_robot(robot)
     tasks = endpoint_tasks(truth)
-    controller = make_controller(controller_name, imp.controller_robot(truth), tasks)
+    controller = make_controller(controller_name, imp.controller_robot(truth), tasks,
+                                 **(options or {}))
     planar = truth.base == "planar"
     q0 = catalog.ready_configuration(truth)
     v0 = np.zeros(truth.nv)
@@ -121,4 +123,4 @@ def _build(robot: RobotSpec, controller_name: str, imp: Imperfections,
 #: The endpoint scenario; it runs every controller of :data:`ffct.controllers.CONTROLLERS`.
 ENDPOINT = Scenario(
     "endpoint", "one endpoint holds a point, the other follows a circle (Figs. 5-7)", None,
-    tuple(CONTROLLERS), _build)
+    tuple(CONTROLLERS), _build, tuple(n for n in CONTROLLERS if takes_body_motion(n)))

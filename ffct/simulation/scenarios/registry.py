@@ -39,7 +39,8 @@ def scenario(name: str) -> Scenario:
 def run_scenario(name: str, robot: RobotSpec = PAPER_ROBOT, controller: str = "full",
                  duration: float = 10.0, imperfections: Imperfections | None = None,
                  settings: SimulationSettings | None = None, pd: TaskSpacePD | None = None,
-                 progress: bool | Callable[[float], None] = False) -> RunResult:
+                 progress: bool | Callable[[float], None] = False,
+                 body_motion: str | None = None) -> RunResult:
     """Build and run the scenario called ``name`` (see :meth:`Scenario.run`).
 
     Args:
@@ -53,24 +54,27 @@ def run_scenario(name: str, robot: RobotSpec = PAPER_ROBOT, controller: str = "f
         settings: Timing (default 1 kHz physics, 60 Hz control, RK4).
         pd: Feedback gains (default the paper's Kp = 100, Kv = 22).
         progress: Show a progress bar (True), or a callback of the simulated time [s].
+        body_motion: The simplified controllers' assumed body motion
+            (:data:`ffct.controllers.BODY_MOTIONS`; default "zero", Eq. 9).
 
     Raises:
         ConfigurationError: Unknown scenario, robot or controller not supported by it,
-            bad settings.
+            bad settings, a body motion for a controller that assumes none.
     """
     return scenario(name).run(robot, controller, duration, imperfections, settings, pd,
-                              progress)
+                              progress, body_motion)
 
 
 def compare_model_errors(name: str = "endpoint", robot: RobotSpec = PAPER_ROBOT,
                          duration: float = 10.0, mass_error: float = 0.01,
                          settings: SimulationSettings | None = None,
                          progress: bool | Callable[[float], None] = False,
-                         runs: dict[str, RunResult] | None = None) -> ModelErrorComparison:
+                         runs: dict[str, RunResult] | None = None,
+                         body_motion: str | None = None) -> ModelErrorComparison:
     """The paper's claim on the scenario ``name`` (see :meth:`Scenario.compare_model_errors`).
 
     Raises:
         ConfigurationError: As :func:`run_scenario`.
     """
     return scenario(name).compare_model_errors(robot, duration, mass_error, settings,
-                                               progress, runs)
+                                               progress, runs, body_motion)
