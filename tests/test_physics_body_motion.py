@@ -55,8 +55,9 @@ def state(robot, rng, body_twist):
 
 
 def spin_and_drift(robot, spin=1.0, drift=0.5):
-    """Body twist (body frame) of a body spinning at ``spin`` [rad/s] about body z while
-    its centre of mass drifts at ``drift`` [m/s] along body x, perpendicular to the spin.
+    """Body twist (body frame): spinning about body z, the centre of mass drifting along x.
+
+    ``spin`` [rad/s], ``drift`` [m/s]: the drift is perpendicular to the spin.
     """
     if robot.base == "planar":
         com = robot.body_com[:2]

@@ -170,7 +170,7 @@ def test_the_unequilibrated_verdicts_did_depend_on_the_units(allegro, allegro_st
         for q in allegro_states[:20]:
             eq = ctrl.equation(q, np.zeros(allegro.nv), np.zeros(ctrl.task_dim))
             a = np.vstack([eq.hard.jacobian, eq.task.jacobian])
-            n, m = a.shape[1], a.shape[0]
+            m = a.shape[0]
             kkt = np.block([[np.diag(ctrl.structure.weights), a.T], [a, np.zeros((m, m))]])
             out.append(np.linalg.cond(kkt, 1))
         raw[k] = np.array(out)
