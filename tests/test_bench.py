@@ -227,8 +227,7 @@ def test_least_norm_condition_number(m):
     a = rng.standard_normal((m, m + 2))
     r = rng.standard_normal(m)
     x, cond = least_norm(a, r, 0.0)
-    gram = a @ a.T
-    exact = np.sqrt(np.linalg.cond(gram / np.sqrt(np.outer(np.diag(gram), np.diag(gram))), 1))
+    exact = np.sqrt(np.linalg.cond(a @ a.T, 1))
     assert np.allclose(a @ x, r, atol=1e-10) and np.allclose(x, np.linalg.pinv(a) @ r)
     assert exact / 3 <= cond <= exact * (1 + 1e-9)  # LAPACK's estimate: a lower bound
 

@@ -153,7 +153,7 @@ def test_solve_reports_singular_and_non_finite_systems():
     a = np.array([[2.0, 1.0], [0.5, 3.0]])
     x, cond = lu_solve(a, np.array([1.0, 2.0]))
     np.testing.assert_allclose(a @ x, [1.0, 2.0])
-    exact = np.linalg.cond(a / np.abs(a).max(axis=1, keepdims=True), 1)  # rows equilibrated
+    exact = np.linalg.cond(a, 1)
     assert exact / 3 <= cond <= exact * (1 + 1e-12)
     with pytest.raises(ffct.SingularConfigurationError, match="condition number inf"):
         solve_square(singular, np.ones(2))

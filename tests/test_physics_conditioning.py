@@ -14,7 +14,6 @@ controller with a body 1e6 times heavier (refused before, condition 8.45e8).
 from __future__ import annotations
 
 import math
-import warnings
 
 import example_robot_data as erd
 import numpy as np
@@ -28,13 +27,19 @@ from ffct.controllers import (
     FullOrderController,
     SimplifiedController,
 )
-from ffct.controllers.base import characteristic_length, column_scale
+from ffct.controllers.base import (
+    characteristic_length,
+    characteristic_mass,
+    column_scale,
+    row_scale,
+)
 from ffct.robot import Robot
 from ffct.simulation.closed_chain import ClosedChainPlant
 from ffct.simulation.scenarios.cooperative import cooperative_system
 from ffct.solve import (
     COND_LIMIT,
-    equilibrate,
+    Scaling,
+    kkt_scale,
     kkt_solve,
     least_norm,
     lu_inverse,
@@ -229,49 +234,49 @@ def test_singular_arm_is_still_singular_at_every_scale():
 
 
 # ---------------------------------------------------------------- the dense solves
-def random_scalings(rng, m, n):
-    return np.exp(rng.uniform(-8, 8, m)), np.exp(rng.uniform(-8, 8, n))
-
-
-def test_lu_condition_is_that_of_the_row_equilibrated_matrix():
+def test_lu_condition_is_that_of_the_scaled_matrix():
     rng = np.random.default_rng(0)
     a = rng.standard_normal((7, 7))
     b = rng.standard_normal(7)
-    s = np.exp(rng.uniform(-2, 2, 7))
-    x, cond = lu_solve(a, b, s)
+    r, s = np.exp(rng.uniform(-2, 2, 7)), np.exp(rng.uniform(-2, 2, 7))
+    scaling = Scaling.of(r, s)
+    x, cond = lu_solve(a, b, scaling)
     np.testing.assert_allclose(a @ x, b, atol=1e-10)
-    scaled = a * s / np.abs(a * s).max(axis=1, keepdims=True)  # rows by their largest entry
-    exact = np.linalg.cond(scaled, 1)
+    exact = np.linalg.cond(r[:, None] * a * s, 1)
     assert exact / 3 <= cond <= exact * (1 + 1e-9)  # LAPACK's estimate: a lower bound
-    np.testing.assert_allclose(equilibrate(a, s)[0], scaled, rtol=1e-14)
-    inverse, cond_inv = lu_inverse(a, s)
+    inverse, cond_inv = lu_inverse(a, scaling)
     np.testing.assert_allclose(inverse @ a, np.eye(7), atol=1e-10)
     assert cond_inv == cond
+    assert Scaling.of(np.full(3, 2.0), np.full(4, 5.0)) is None  # common factors: none
+    with pytest.raises(ValueError, match="scale factors must be positive and finite"):
+        Scaling.of([1.0, 0.0], [1.0])
 
 
 def test_dense_solves_are_scale_free():
-    """``E_r A E_c`` (E_c absorbed by the column scale): the same condition number."""
+    """``E_r A E_c`` with the scales absorbing ``E_r``, ``E_c``: the same condition number."""
     rng = np.random.default_rng(1)
     for _ in range(20):
         a = rng.standard_normal((6, 6))
         b = rng.standard_normal(6)
-        s = np.exp(rng.uniform(-1, 1, 6))
-        er, ec = random_scalings(rng, 6, 6)
-        x, cond = lu_solve(a, b, s)
-        x2, cond2 = lu_solve(er[:, None] * a * ec, er * b, s / ec)
+        r, s = np.exp(rng.uniform(-1, 1, 6)), np.exp(rng.uniform(-1, 1, 6))
+        er, ec = np.exp(rng.uniform(-8, 8, 6)), np.exp(rng.uniform(-8, 8, 6))
+        x, cond = lu_solve(a, b, Scaling.of(r, s))
+        x2, cond2 = lu_solve(er[:, None] * a * ec, er * b, Scaling.of(r / er, s / ec))
         np.testing.assert_allclose(ec * x2, x, rtol=1e-8)
         assert cond2 == pytest.approx(cond, rel=1e-9)
         # least norm: a row scaling changes neither the solution nor the condition
         w = rng.standard_normal((4, 7))
-        r = rng.standard_normal(4)
-        y, c1 = least_norm(w, r)
-        y2, c2 = least_norm(er[:4, None] * w, er[:4] * r)
+        rhs = rng.standard_normal(4)
+        y, c1 = least_norm(w, rhs, 0.0, r[:4])
+        y2, c2 = least_norm(er[:4, None] * w, er[:4] * rhs, 0.0, r[:4] / er[:4])
         np.testing.assert_allclose(y2, y, rtol=1e-8, atol=1e-12)
         assert c2 == pytest.approx(c1, rel=1e-9)
-        gram = w @ w.T
-        jacobi = gram / np.sqrt(np.outer(np.diag(gram), np.diag(gram)))  # unit diagonal
-        exact = np.sqrt(np.linalg.cond(jacobi, 1))
+        scaled = r[:4, None] * w
+        exact = np.sqrt(np.linalg.cond(scaled @ scaled.T, 1))
         assert exact / 3 <= c1 <= exact * (1 + 1e-9)
+        # damped: the same damped solution with or without the scale
+        np.testing.assert_allclose(least_norm(w, rhs, 0.01, r[:4])[0], least_norm(
+            w, rhs, 0.01)[0], rtol=1e-9, atol=1e-12)
 
 
 def test_kkt_and_saddle_solves_are_scale_free():
@@ -281,45 +286,68 @@ def test_kkt_and_saddle_solves_are_scale_free():
     x0 = rng.standard_normal(n)
     hard, task = rng.standard_normal((nh, n)), rng.standard_normal((m, n))
     h, t = rng.standard_normal(nh), rng.standard_normal(m)
-    x, cond = kkt_solve(weights, x0, hard, h, task, t, 0.0)
+    s = np.r_[np.full(3, 0.5), np.ones(n - 3)]
+    rows = np.r_[np.full(nh, 0.01), np.full(m, 2.0)]
+    x, cond = kkt_solve(weights, x0, hard, h, task, t, 0.0, kkt_scale(weights, s, rows))
     np.testing.assert_allclose(hard @ x, h, atol=1e-10)
     np.testing.assert_allclose(task @ x, t, atol=1e-10)
-    # hard rows in other units (x1e6), a uniform objective factor, the body columns in
-    # other units absorbed by the column scale: the same matrix, the same verdict
+    # hard rows in other units (x1e6), the columns in other units (x = ec y, the weights
+    # w ec^2: uniform on the weighted columns), both absorbed by the scales
     ec = np.r_[np.full(3, 1e-3), np.full(n - 3, 7.0)]
-    x2, cond2 = kkt_solve(weights, x0 / ec, 1e6 * hard * ec, 1e6 * h, task * ec, t, 0.0,
-                          1.0 / ec)
+    w2 = weights * ec**2
+    x2, cond2 = kkt_solve(w2, x0 / ec, 1e6 * hard * ec, 1e6 * h, task * ec, t, 0.0,
+                          kkt_scale(w2, s / ec, np.r_[rows[:nh] / 1e6, rows[nh:]]))
     np.testing.assert_allclose(ec * x2, x, rtol=1e-7, atol=1e-10)
     assert cond2 == pytest.approx(cond, rel=1e-7)
     g = rng.standard_normal((5, 5))
     g = g @ g.T
     p = rng.standard_normal((5, 2))
     f, k = rng.standard_normal(5), rng.standard_normal(2)
-    sol, c1 = saddle_solve(g, p, f, k)
+    sol, c1 = saddle_solve(g, p, f, k, Scaling.symmetric(np.r_[np.full(5, 0.3), 2.0, 4.0]))
     np.testing.assert_allclose(np.block([[g, p], [p.T, np.zeros((2, 2))]]) @ sol,
                                np.r_[f, k], atol=1e-10)
     d, e = np.exp(rng.uniform(-6, 6, 5)), np.exp(rng.uniform(-6, 6, 2))
-    sol2, c2 = saddle_solve(g * np.outer(d, d), d[:, None] * p * e, d * f, e * k)
+    sol2, c2 = saddle_solve(g * np.outer(d, d), d[:, None] * p * e, d * f, e * k,
+                            Scaling.symmetric(np.r_[np.full(5, 0.3) / d, np.r_[2.0, 4.0] / e]))
     np.testing.assert_allclose(np.r_[d, e] * sol2, sol, rtol=1e-7, atol=1e-10)
     assert c2 == pytest.approx(c1, rel=1e-7)
 
 
 def test_singular_and_non_finite_matrices_are_reported():
     singular = np.array([[1.0, 2.0], [2.0, 4.0]])
-    assert lu_solve(singular, np.ones(2))[1] == math.inf
-    assert lu_solve(np.array([[0.0, 0.0], [1.0, 1.0]]), np.ones(2))[1] == math.inf  # zero row
-    assert math.isnan(lu_solve(np.array([[1.0, np.nan], [0.0, 1.0]]), np.ones(2))[1])
+    scaling = Scaling.of([1.0, 3.0], [2.0, 1.0])
+    assert lu_solve(singular, np.ones(2), scaling)[1] == math.inf
+    assert lu_solve(np.array([[0.0, 0.0], [1.0, 1.0]]), np.ones(2), scaling)[1] == math.inf
+    assert math.isnan(lu_solve(np.array([[1.0, np.nan], [0.0, 1.0]]), np.ones(2), scaling)[1])
     assert math.isnan(lu_solve(np.array([[1.0, np.inf], [0.0, 1.0]]), np.ones(2))[1])
-    assert least_norm(np.array([[0.0, 0.0, 0.0], [1.0, 2.0, 3.0]]), np.ones(2))[1] == math.inf
+    zero_row = np.array([[0.0, 0.0, 0.0], [1.0, 2.0, 3.0]])
+    assert least_norm(zero_row, np.ones(2), 0.0, np.array([1e3, 1.0]))[1] == math.inf
     assert math.isnan(least_norm(np.array([[np.nan, 0.0, 0.0]]), np.ones(1))[1])
-    assert math.isnan(lu_inverse(np.array([[np.nan, 0.0], [0.0, 1.0]]))[1])
-    with warnings.catch_warnings():  # zero rows must not divide by zero
-        warnings.simplefilter("error")
-        assert lu_solve(np.zeros((2, 2)), np.ones(2))[1] == math.inf
-        assert least_norm(np.zeros((1, 3)), np.ones(1))[1] == math.inf
-        zero = np.zeros((1, 3))
-        assert kkt_solve(np.ones(3), np.zeros(3), zero, np.ones(1), np.ones((1, 3)),
-                         np.ones(1), 0.0)[1] == math.inf
+    assert math.isnan(lu_inverse(np.array([[np.nan, 0.0], [0.0, 1.0]]), scaling)[1])
+    assert kkt_solve(np.ones(3), np.zeros(3), np.zeros((1, 3)), np.ones(1), np.ones((1, 3)),
+                     np.ones(1), 0.0)[1] == math.inf
+
+
+def test_a_row_that_is_zero_up_to_rounding_stays_singular():
+    """Why the scales are the units', not each row's size (LAPACK xGEEQU).
+
+    A planar arm stretched along world x cannot move its tip along x: that row of the
+    Jacobian is zero up to rounding. Dividing each row by its largest entry would blow
+    the rounding up to unit size and call the configuration regular.
+    """
+    robot = ffct.load("planar-two-arm")
+    ctrl = SimplifiedController(robot, [EndpointTask("left_tip", "xy")])
+    for shoulder in (90.0, -90.0):  # the left arm stretched along world x
+        q = robot.q_from_angles({"left_shoulder": shoulder, "left_elbow": 0.0}, degrees=True)
+        jac = ctrl.equation(q, np.zeros(7), np.zeros(2)).task.jacobian[:, 3:5]
+        assert 0.0 < np.abs(jac[1]).max() < 1e-15  # the y row: rounding
+        rowwise = jac / np.abs(jac).max(axis=1, keepdims=True)  # what xGEEQU would factor
+        assert np.linalg.cond(rowwise, 1) < 1e3  # ... and call regular
+        for k, length in ((1.0, 1.0), (1e6, 10.0), (1e-3, 0.1)):
+            scaled = scale_lengths(robot.with_scaled_masses(body=k, arms=k), length)
+            c = SimplifiedController(scaled, [EndpointTask("left_tip", "xy")])
+            with pytest.raises(ffct.SingularConfigurationError, match="condition number"):
+                c.compute(scaled_q(scaled, q, length), np.zeros(7), np.ones(2))
 
 
 def test_scale_lengths_scales_frame_jacobians_by_their_units(allegro):
@@ -335,3 +363,17 @@ def test_scale_lengths_scales_frame_jacobians_by_their_units(allegro):
     col_power = np.r_[-1.0, -1.0, -1.0, np.zeros(allegro.nv - 3)]
     np.testing.assert_allclose(big_j, small_j * 10.0 ** np.add.outer(row_power, col_power),
                                rtol=1e-10, atol=1e-13)
+
+
+def test_row_and_column_scales_make_the_entries_dimensionless():
+    """Hand-computed factors: l = 0.5 m, m = 4 kg (module table of ffct.solve.dense)."""
+    np.testing.assert_allclose(row_scale((0, 1, 5), 0.5), [2.0, 2.0, 1.0])
+    np.testing.assert_allclose(row_scale((0, 3), 0.5, 4.0), [0.5, 1.0])  # 1/(m l), 1/(m l^2)
+    planar = ffct.load("planar-two-arm")
+    length = characteristic_length(planar.model)
+    np.testing.assert_allclose(column_scale(planar.model), [length, length, 1, 1, 1, 1, 1])
+    # the total mass (54.52 kg) and the radius of gyration at the neutral pose
+    assert characteristic_mass(planar.model) == pytest.approx(54.52)
+    data = planar.model.createData()
+    pin.ccrba(planar.model, data, pin.neutral(planar.model), np.zeros(7))
+    assert length == pytest.approx(np.sqrt(np.trace(data.Ig.inertia) / (2 * 54.52)))

@@ -63,7 +63,7 @@ from ffct.tasks import (
 )
 
 __all__ = ["ControlResult", "Controller", "Limits", "Posture", "TaskState", "characteristic_length",
-           "column_scale"]
+           "characteristic_mass", "column_scale", "row_scale"]
 
 _F64 = np.dtype(np.float64)
 
@@ -91,18 +91,22 @@ def characteristic_length(model: pin.Model) -> float:
     return length if math.isfinite(length) and length > 0.0 else 1.0
 
 
-def column_scale(model: pin.Model) -> np.ndarray:
+def characteristic_mass(model: pin.Model) -> float:
+    """The total mass of the model [kg] (1 kg if it has none)."""
+    mass = float(sum(inertia.mass for inertia in model.inertias))
+    return mass if math.isfinite(mass) and mass > 0.0 else 1.0
+
+
+def column_scale(model: pin.Model, length: float | None = None) -> np.ndarray:
     """The solves' constant column scale (nv,): the characteristic length on linear columns.
 
     Linear columns (a body's translation, prismatic joints) are accelerations in
-    [m/s^2], angular ones in [rad/s^2]; with ``l`` = :func:`characteristic_length`,
-    column ``j`` of every matrix is multiplied by ``l`` if it is linear, 1 otherwise,
-    before the rows are equilibrated (:mod:`ffct.solve.dense`). A change of length
-    unit then scales the columns uniformly, which the row equilibration absorbs: the
-    condition numbers judged are free of the units of mass and length.
+    [m/s^2], angular ones in [rad/s^2]; with ``l`` = :func:`characteristic_length`
+    (or ``length``) column ``j`` is multiplied by ``l`` if it is linear, 1 otherwise
+    (:mod:`ffct.solve.dense`), which makes every column [rad/s^2]-like.
     """
     scale = np.ones(model.nv)
-    length = characteristic_length(model)
+    length = characteristic_length(model) if length is None else length
     for j in range(1, model.njoints):
         joint = model.joints[j]
         kind = joint.shortname()
@@ -112,6 +116,21 @@ def column_scale(model: pin.Model) -> np.ndarray:
         elif kind in _LINEAR_LEADING:
             scale[start: start + _LINEAR_LEADING[kind]] = length
     return scale
+
+
+def row_scale(rows: Sequence[int], length: float, mass: float | None = None) -> np.ndarray:
+    """The solves' constant factors of rows that select from a 6D motion (or momentum).
+
+    ``rows`` index a 6D quantity, linear (0, 1, 2) then angular (3, 4, 5). Acceleration
+    rows (``mass`` None: task and closure rows [m/s^2], [rad/s^2]) get ``1 / l`` when
+    linear and 1 when angular; momentum-rate rows ([kg m/s^2], [kg m^2/s^2]) get
+    ``1 / (m l)`` and ``1 / (m l^2)``. With :func:`column_scale` every entry of the
+    scaled matrix is then dimensionless (:mod:`ffct.solve.dense`).
+    """
+    linear = np.asarray(rows, dtype=int) < 3
+    if mass is None:  # [m/s^2] and [rad/s^2], against columns scaled to [rad/s^2]
+        return np.where(linear, 1.0 / length, 1.0)
+    return np.where(linear, 1.0 / (mass * length), 1.0 / (mass * length * length))
 
 
 @dataclass(frozen=True, slots=True)
@@ -201,7 +220,7 @@ class Controller:
         posture: Secondary objective for redundant task sets (default: damp joint
             velocities with kv = 2 1/s).
         cond_limit: Largest accepted condition number of a solved matrix (1-norm,
-            of the equilibrated matrix: free of the units of mass and length, see
+            of the nondimensional matrix: free of the units of mass and length, see
             :mod:`ffct.solve.dense`).
         limits: Joint acceleration and torque limits (solved as a QP).
 
@@ -279,6 +298,10 @@ class Controller:
         """Number of hard rows after the momentum rows (:meth:`_constraint_rows`)."""
         return 0
 
+    def _constraint_row_kinds(self) -> tuple[int, ...]:
+        """The 6D rows (0-2 linear, 3-5 angular) the constraint rows select (none here)."""
+        return ()
+
     def _setup(self) -> None:
         """Build the column structure and the QP, from the choices of rows and columns."""
         nb, nv = self.nb, self.nv
@@ -290,8 +313,15 @@ class Controller:
         weights = np.ones(nv)
         if self.momentum_rows:
             weights[:nb] = 0.0  # the momentum rows determine the body: no posture on it
+        # the units' scales that make every solved matrix nondimensional (scale-free
+        # condition numbers, ffct.solve.dense)
+        length, mass = characteristic_length(self.model), characteristic_mass(self.model)
+        hard_scale = np.r_[row_scale(self.momentum_rows, length, mass),
+                           row_scale(self._constraint_row_kinds(), length)]
+        task_scale = np.concatenate([row_scale(t.rows, length) for t in self.tasks])
         self.structure = Structure.build(nv, free, weights, self.n_momentum, self._blocks(free),
-                                         column_scale(self.model))
+                                         column_scale(self.model, length),
+                                         (hard_scale, task_scale))
         self.redundant = any(b.redundant for b in self.structure.blocks)
         if self.limits is not None:
             accel, torque = self._qp_bounds

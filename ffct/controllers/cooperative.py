@@ -107,6 +107,9 @@ class ClosedChain:
     def _constraint_count(self) -> int:
         return self.closure_dim
 
+    def _constraint_row_kinds(self) -> tuple[int, ...]:
+        return tuple(self.system.closure_rows)
+
     def _constraint_rows(self) -> Rows:
         """Closure rows ``J_hand - J_site`` and the classical acceleration difference."""
         model, data, sel = self.model, self.data, self._closure_sel  # type: ignore[attr-defined]

@@ -18,10 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ffct.controllers.base import ControlResult
+from ffct.controllers.base import ControlResult, characteristic_length, row_scale
 from ffct.errors import TaskError
 from ffct.objects import CooperativeSystem
-from ffct.solve import COND_LIMIT, check_condition, saddle_solve
+from ffct.solve import COND_LIMIT, Scaling, check_condition, saddle_solve
 
 #: Load-sharing rules for the part of the grasp wrenches the squeeze leaves free.
 LOAD_SHARING = ("min-torque", "equal")
@@ -129,6 +129,12 @@ class WrenchDistribution:
         self._origin = model.frames[system.object_frame_id].placement.translation.copy()
         self._hands = [(model.frames[f].parentJoint, model.frames[f].placement.translation.copy())
                        for f in system.hand_frame_ids]
+        # the KKT matrix made nondimensional (scale-free condition numbers): lambda's
+        # forces [N] by 1 / l against its moments [N m], the squeeze row [N] by l
+        # against the pin joints' torque rows [N m]
+        length = characteristic_length(model)
+        self._scaling = Scaling.symmetric(np.r_[row_scale(self._rows, length),
+                                                np.ones(self._pas.size), length])
 
     def _object_wrench(self, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
         """The object's inertial wrench (Newton-Euler) about its origin, world axes."""
@@ -193,7 +199,7 @@ class WrenchDistribution:
         target = np.empty(npas + 1)
         target[:npas] = force[self._pas]
         target[npas] = self.squeeze - sign * 0.5 * (u @ w_obj[:3])
-        sol, cond = saddle_solve(a.T @ a, constraints, a.T @ b, target)
+        sol, cond = saddle_solve(a.T @ a, constraints, a.T @ b, target, self._scaling)
         if not cond <= self.cond_limit:
             check_condition(cond, self.cond_limit, self.what)
         lam = sol[:c]

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from ffct.report import (
     benchmarks,
+    body_motion,
     body_sweep,
     closed_loop,
     configurations,
@@ -42,6 +43,7 @@ SECTIONS: tuple[Section, ...] = (
             monte_carlo.build),
     Section("velocity-ablation", "Velocity ablation: f_NL with and without body velocity",
             velocity_ablation.build),
+    Section("body-motion", "Body motion: f_NL of a drifting, tumbling body", body_motion.build),
     Section("simulation", "Closed-loop simulation (Figs. 5-10)", simulation.build),
     Section("operation-counts", "Operation counts", operation_counts.build),
     Section("benchmarks", "Benchmark timings", benchmarks.build),

@@ -4,28 +4,39 @@ The reference linear algebra of ffct's controllers (numpy and LAPACK through
 ``scipy.linalg.lapack``). Every solve returns its solution and the 1-norm condition
 number of the matrix it factored (LAPACK's estimate, :func:`condition_number`).
 
-**Scale-free verdicts.** The matrix factored is the *equilibrated* system, so that
-the condition number (and the verdict ``cond > cond_limit``) does not depend on the
-units of the rows and columns: scaling every mass by ``k`` multiplies the momentum
-rows by ``k``, and scaling every length by ``L`` multiplies rows and columns by
-powers of ``L`` (a linear row by ``L`` relative to an angular one, a linear column
-by ``1/L`` relative to an angular one). Such a change is ``A -> E_r A E_c`` with
-positive diagonal ``E_r``, ``E_c``, and leaves the solution unchanged in physical
-terms; the equilibration removes it exactly (to rounding):
+**Scale-free verdicts.** A controller's rows and columns carry units: momentum-rate
+rows [kg m/s^2] and [kg m^2/s^2], task and closure rows [m/s^2] and [rad/s^2],
+linear columns [m/s^2] and angular ones [rad/s^2]. Scaling every mass by ``k``
+multiplies the momentum rows by ``k``; scaling every length by ``L`` multiplies rows
+and columns by powers of ``L``. Either leaves the solution unchanged in physical
+terms, but not the condition number of the matrix as built, so the solves factor
+the *nondimensional* system ``diag(r) A diag(s)`` (:class:`Scaling`), with constant
+``r`` and ``s`` from a characteristic mass ``m`` and length ``l`` of the robot
+(:func:`ffct.controllers.base.row_scale`, :func:`ffct.controllers.base.column_scale`):
 
-1. columns: multiplied by a constant ``column_scale`` that the controller derives
-   from the robot (:func:`ffct.controllers.base.column_scale`: a characteristic
-   length ``l`` on linear columns, 1 on angular ones), which turns ``E_c`` into a
-   row scaling;
-2. rows (:func:`equilibrate`): divided by their largest entry (LAPACK ``xGEEQU``'s
-   row factors ``r_i = 1 / max_j |a_ij s_j|`` of the column-scaled matrix). A row
-   scaling of its input changes ``r`` only, so the equilibrated matrix
-   ``diag(r) A diag(s)`` is the same for ``E_r A E_c``.
+============================  ===============
+row or column                 factor
+============================  ===============
+linear column (body, prism.)  ``l``
+angular column                1
+linear task or closure row    ``1 / l``
+angular task or closure row   1
+linear momentum-rate row      ``1 / (m l)``
+angular momentum-rate row     ``1 / (m l^2)``
+============================  ===============
 
-The symmetric systems keep their symmetry: the least-norm Gram matrix is scaled to
-unit diagonal (Jacobi), the KKT matrices as ``S K S`` with ``S`` diagonal (see
-:func:`kkt_solve` and :func:`saddle_solve`). Every solution is mapped back to the
-original unknowns, so only the numbers judged (and the rounding) change.
+``m`` (the total mass) scales with every mass and ``l`` (the radius of gyration)
+with every length, so the factored matrix, its condition number and the verdict
+``cond > cond_limit`` do not depend on the units (to rounding). Rows are not
+normalized one by one from their entries (as LAPACK's ``xGEEQU`` would): a row that
+is zero up to rounding (an arm stretched along a world axis cannot move its tip
+along it) would be blown up to unit size and the singularity hidden.
+
+The symmetric systems are scaled symmetrically, ``S K S``: the least-norm Gram
+matrix by the row scale (the column scale would change the norm minimized), the KKT
+matrices by ``S = [s / sqrt(g), sqrt(g) r]`` with ``g`` the largest ``w s^2`` (an
+objective scaled by a constant has the same minimizer). Every solution is mapped
+back to the original unknowns: only the number judged (and the rounding) changes.
 
 Conventions of the returned condition number: ``inf`` for an exactly singular (or,
 for Cholesky, not positive definite) matrix, ``nan`` when the matrix is not finite.
@@ -35,9 +46,9 @@ for Cholesky, not positive definite) matrix, ``nan`` when the matrix is not fini
 - :func:`lu_inverse`: the inverse, for many right-hand sides (the structured solve).
 - :func:`least_norm`: ``x = A^T (A A^T + lambda^2 I)^-1 r`` for a wide A, the least-norm
   (``lambda = 0``) or damped least-squares solution; its condition number is
-  ``sqrt(cond(D (A A^T + lambda^2 I) D))`` with ``D`` the Jacobi scaling.
+  ``sqrt(cond(R (A A^T + lambda^2 I) R))``, ``R`` the row scale.
 - :func:`kkt_solve`: the weighted problem with exact rows and soft rows, as one LU of
-  its (equilibrated) KKT matrix.
+  its (scaled) KKT matrix.
 - :func:`saddle_solve`: ``[[G, P], [P^T, 0]]`` with G symmetric (the grasp-wrench KKT).
 - :func:`solve_square`, :func:`solve_least_norm`: the same with input checks and the
   condition guard (:func:`check_condition`), for users and tests.
@@ -46,6 +57,8 @@ for Cholesky, not positive definite) matrix, ``nan`` when the matrix is not fini
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import lapack
@@ -57,10 +70,46 @@ COND_LIMIT = 1e8
 
 _getrf, _getrs, _getri, _gecon = lapack.dgetrf, lapack.dgetrs, lapack.dgetri, lapack.dgecon
 _potrf, _potrs, _pocon = lapack.dpotrf, lapack.dpotrs, lapack.dpocon
-_lange, _geequ = lapack.dlange, lapack.dgeequ
-#: Added before dividing by a row's size: an exactly zero row keeps zero entries (and
-#: the factorization then reports the matrix singular) instead of a division by zero.
-_TINY = 1e-300
+_lange = lapack.dlange
+
+
+@dataclass(frozen=True, eq=False)
+class Scaling:
+    """A constant diagonal scaling ``diag(row) A diag(column)`` (module docstring).
+
+    Attributes:
+        row: Row factors (m,), positive.
+        column: Column factors (n,), positive.
+        matrix: ``outer(row, column)`` (m, n), so that scaling is one product.
+    """
+
+    row: np.ndarray
+    column: np.ndarray
+    matrix: np.ndarray
+
+    @classmethod
+    def of(cls, row: Sequence[float] | np.ndarray,
+           column: Sequence[float] | np.ndarray) -> Scaling | None:
+        """The scaling, or ``None`` when all row factors and all column factors agree.
+
+        (A common factor does not change a condition number.)
+        """
+        r = np.array(row, dtype=float)
+        c = np.array(column, dtype=float)
+        if not (np.all(r > 0.0) and np.all(c > 0.0) and np.all(np.isfinite(r))
+                and np.all(np.isfinite(c))):
+            raise ValueError("scale factors must be positive and finite")
+        if (not r.size or np.all(r == r[0])) and (not c.size or np.all(c == c[0])):
+            return None
+        m = np.multiply.outer(r, c)
+        for a in (r, c, m):
+            a.setflags(write=False)
+        return cls(r, c, m)
+
+    @classmethod
+    def symmetric(cls, factors: Sequence[float] | np.ndarray) -> Scaling | None:
+        """``S K S`` for a symmetric (KKT) matrix: the same factors on rows and columns."""
+        return cls.of(factors, factors)
 
 
 def condition_number(matrix: np.ndarray, factor: np.ndarray,
@@ -72,8 +121,8 @@ def condition_number(matrix: np.ndarray, factor: np.ndarray,
     without): a lower bound of the true value, nearly always within a factor of 3.
     ``norm`` is ``|A|_1`` if the caller has it.
     The one place ffct turns a factorization into a condition number (every solve of
-    :mod:`ffct.solve` calls it); the solves pass it their equilibrated matrix (module
-    docstring), so that the verdict is scale-free.
+    :mod:`ffct.solve` calls it); the solves pass it their scaled, nondimensional matrix
+    (module docstring), so that the verdict is scale-free.
     """
     anorm = float(_lange("1", matrix)) if norm is None else norm
     if pivots is None:
@@ -106,111 +155,83 @@ def _failed(shape: tuple[int, ...], cond: float) -> tuple[np.ndarray, float]:
     return np.full(shape, np.nan), cond
 
 
-def equilibrate(a: np.ndarray, column_scale: np.ndarray | None = None
-                ) -> tuple[np.ndarray, np.ndarray] | None:
-    """The equilibrated matrix ``diag(r) a diag(column_scale)`` and its row factors ``r``.
-
-    ``r_i = 1 / max_j |a_ij s_j|`` (LAPACK ``xGEEQU``'s row factors of
-    ``a diag(column_scale)``; ``column_scale`` default 1). Scale-free: ``E_r a E_c``
-    gives the same matrix when ``column_scale`` absorbs ``E_c`` (up to a common
-    factor), since a row scaling of ``a diag(column_scale)`` changes ``r`` only.
-    Returns ``None`` when a row or column is exactly zero (the matrix is singular).
-    """
-    p = a if column_scale is None else a * column_scale
-    r, _, _, _, _, info = _geequ(p)
-    if info != 0:
-        return None
-    return p * r[:, None], r
-
-
-def _no_equilibrium(shape: tuple[int, ...], a: np.ndarray) -> tuple[np.ndarray, float]:
-    """The result for a matrix :func:`equilibrate` refused: NaN if not finite, else inf."""
-    return _failed(shape, math.inf if np.isfinite(a).all() else math.nan)
-
-
 def lu_solve(a: np.ndarray, b: np.ndarray,
-             column_scale: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+             scaling: Scaling | None = None) -> tuple[np.ndarray, float]:
     """Solve ``a x = b`` (a square, b a vector); returns ``(x, cond)``.
 
-    ``cond`` is the 1-norm condition number of the equilibrated matrix
-    (:func:`equilibrate`, with ``column_scale``).
+    ``cond`` is the 1-norm condition number of ``diag(r) a diag(s)`` (``scaling``;
+    of ``a`` without one).
     """
-    eq = equilibrate(a, column_scale)
-    if eq is None:
-        return _no_equilibrium(np.shape(b), a)
-    scaled, r = eq
-    anorm = float(_lange("1", scaled))
+    if scaling is not None:
+        a = a * scaling.matrix
+        b = b * scaling.row
+    anorm = float(_lange("1", a))
     if not math.isfinite(anorm):
         return _failed(np.shape(b), math.nan)
-    lu, piv, info = _getrf(scaled)
+    lu, piv, info = _getrf(a)
     if info != 0:
         return _failed(np.shape(b), math.inf)
-    y, _ = _getrs(lu, piv, r * b)
-    return y if column_scale is None else y * column_scale, condition_number(
-        scaled, lu, piv, anorm)
+    x, _ = _getrs(lu, piv, b)
+    cond = condition_number(a, lu, piv, anorm)
+    return (x if scaling is None else x * scaling.column), cond
 
 
-def lu_inverse(a: np.ndarray, column_scale: np.ndarray | None = None
-               ) -> tuple[np.ndarray, float]:
-    """The inverse of a small square ``a`` and the condition number (as :func:`lu_solve`).
+def lu_inverse(a: np.ndarray, scaling: Scaling | None = None) -> tuple[np.ndarray, float]:
+    """The inverse of a small square ``a`` and its condition number (as :func:`lu_solve`).
 
     For many right-hand sides at once: a triangular solve with several columns
     (BLAS-3) can cost a hundred times more than the arithmetic when the BLAS starts
-    threads for it, the inverse and a product do not. With ``diag(r) a diag(s) = B``,
+    threads for it, the inverse and a product do not. With ``B = diag(r) a diag(s)``,
     ``a^-1 = diag(s) B^-1 diag(r)``.
     """
-    eq = equilibrate(a, column_scale)
-    if eq is None:
-        return _no_equilibrium(a.shape, a)
-    scaled, r = eq
-    anorm = float(_lange("1", scaled))
+    if scaling is not None:
+        a = a * scaling.matrix
+    anorm = float(_lange("1", a))
     if not math.isfinite(anorm):
         return _failed(a.shape, math.nan)
-    lu, piv, info = _getrf(scaled)
+    lu, piv, info = _getrf(a)
     if info != 0:
         return _failed(a.shape, math.inf)
-    cond = condition_number(scaled, lu, piv, anorm)
+    cond = condition_number(a, lu, piv, anorm)
     inverse, _ = _getri(lu, piv)
-    inverse *= r
-    if column_scale is not None:
-        inverse *= column_scale[:, None]
+    if scaling is not None:
+        inverse *= scaling.matrix.T
     return inverse, cond
 
 
-def least_norm(a: np.ndarray, r: np.ndarray, damping2: float = 0.0) -> tuple[np.ndarray, float]:
+def least_norm(a: np.ndarray, r: np.ndarray, damping2: float = 0.0,
+               row_scale: np.ndarray | None = None) -> tuple[np.ndarray, float]:
     """``x = a^T (a a^T + damping2 I)^-1 r`` for a wide ``a`` (m <= n); ``(x, cond)``.
 
-    ``cond`` is ``sqrt(cond_1(D (a a^T + damping2 I) D))`` with ``D`` the Jacobi
-    scaling (unit diagonal), which a scaling of the rows of ``a`` does not change.
-    Gram matrix and Cholesky: the algorithm whose operations
-    :mod:`ffct.analysis.opcount` counts, plus the ``m`` square roots and ``m^2``
-    products of the scaling.
+    ``cond`` is ``sqrt(cond_1(R (a a^T + damping2 I) R))`` with ``R = diag(row_scale)``
+    (default the identity). Gram matrix and Cholesky: the algorithm whose operations
+    :mod:`ffct.analysis.opcount` counts (plus ``m`` products per row for the scale).
     """
-    gram = a @ a.T
-    if damping2:
-        gram.flat[:: gram.shape[0] + 1] += damping2
-    d = (gram.diagonal() + _TINY) ** -0.5  # a zero row stays zero: Cholesky fails
-    gram *= np.multiply.outer(d, d)
+    if row_scale is not None:
+        a_s = a * row_scale[:, None]
+        gram = a_s @ a_s.T
+        if damping2:
+            gram.flat[:: gram.shape[0] + 1] += damping2 * row_scale * row_scale
+        r = r * row_scale
+    else:
+        gram = a @ a.T
+        if damping2:
+            gram.flat[:: gram.shape[0] + 1] += damping2
     gnorm = float(_lange("1", gram))
-    if not math.isfinite(gnorm):  # a zero row (singular), or a non-finite entry
-        return _no_equilibrium((a.shape[1],), a)
+    if not math.isfinite(gnorm):
+        return _failed((a.shape[1],), math.nan)
     chol, info = _potrf(gram)
     if info != 0:
         return _failed((a.shape[1],), math.inf)
-    z, _ = _potrs(chol, d * r)
-    return a.T @ (d * z), math.sqrt(condition_number(gram, chol, None, gnorm))
-
-
-def _row_factors(a: np.ndarray) -> np.ndarray:
-    """``1 / max_j |a_ij|`` per row (a zero row: a huge factor, and stays zero)."""
-    if not a.shape[0]:
-        return np.ones(0)
-    return 1.0 / (np.abs(a).max(axis=1) + _TINY)
+    z, _ = _potrs(chol, r)
+    if row_scale is not None:
+        z *= row_scale
+    return a.T @ z, math.sqrt(condition_number(gram, chol, None, gnorm))
 
 
 def kkt_solve(weights: np.ndarray, x0: np.ndarray, hard: np.ndarray, hard_rhs: np.ndarray,
               task: np.ndarray, task_rhs: np.ndarray, damping2: float,
-              column_scale: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+              scaling: Scaling | None = None) -> tuple[np.ndarray, float]:
     """Minimize ``sum w (x - x0)^2 + |task x - t|^2 / damping2`` subject to ``hard x = h``.
 
     With ``damping2 = 0`` the task rows are exact too. One LU of the KKT matrix::
@@ -219,68 +240,60 @@ def kkt_solve(weights: np.ndarray, x0: np.ndarray, hard: np.ndarray, hard_rhs: n
         [ hard     0       0            ] [ mu ] = [ h    ]
         [ task     0       -damping2 I  ] [ nu ]   [ t    ]
 
-    equilibrated symmetrically as ``S K S``, ``S = diag(s / sqrt(g), sqrt(g) r)``:
-    ``s`` the column scale, ``g`` the largest ``w s^2`` (an objective scaled by a
-    constant has the same minimizer) and ``r`` the row factors (``1 / max |row|``) of
-    the rows times ``diag(s)``; so a scaling of the rows, or of the columns that
-    ``column_scale`` absorbs, leaves the factored matrix unchanged.
-
-    Returns ``(x, cond)``, the condition number of the equilibrated KKT matrix. Zero
-    weights are allowed where the rows determine x (the body columns under momentum
-    rows).
+    scaled as ``S K S`` by the symmetric ``scaling`` (module docstring; see
+    :func:`kkt_scale`). Returns ``(x, cond)``, the condition number of the scaled KKT
+    matrix. Zero weights are allowed where the rows determine x (the body columns
+    under momentum rows).
     """
     n, nh, m = x0.shape[0], hard.shape[0], task.shape[0]
     size = n + nh + m
-    s = np.ones(n) if column_scale is None else column_scale
-    rows = np.vstack([hard, task]) * s if nh else task * s
-    r = _row_factors(rows)  # non-finite entries: the KKT matrix is, and _lu_plain says so
-    ws = weights * s * s
-    g = float(ws.max()) if n else 1.0
-    g = g if g > 0.0 else 1.0
-    sx, sr = s / math.sqrt(g), r * math.sqrt(g)
-    scaled = rows * r[:, None]
     kkt = np.zeros((size, size))
-    kkt.flat[: n * size: size + 1] = ws / g
-    kkt[n:, :n] = scaled
-    kkt[:n, n:] = scaled.T
+    kkt.flat[: n * size: size + 1] = weights
+    kkt[n: n + nh, :n] = hard
+    kkt[:n, n: n + nh] = hard.T
+    kkt[n + nh:, :n] = task
+    kkt[:n, n + nh:] = task.T
     if damping2:
-        kkt.flat[(n + nh) * (size + 1):: size + 1] = -damping2 * sr[nh:] ** 2
-    rhs = np.concatenate([sx * (weights * x0), sr * np.concatenate([hard_rhs, task_rhs])])
-    sol, cond = _lu_plain(kkt, rhs)
-    return sx * sol[:n], cond
+        kkt.flat[(n + nh) * (size + 1):: size + 1] = -damping2
+    rhs = np.concatenate([weights * x0, hard_rhs, task_rhs])
+    if scaling is not None:
+        kkt *= scaling.matrix
+        rhs *= scaling.row
+    sol, cond = lu_solve(kkt, rhs)
+    return (sol[:n] if scaling is None else sol[:n] * scaling.row[:n]), cond
 
 
-def saddle_solve(g: np.ndarray, p: np.ndarray, f: np.ndarray,
-                 h: np.ndarray) -> tuple[np.ndarray, float]:
+def kkt_scale(weights: np.ndarray, column_scale: np.ndarray,
+              row_scale: np.ndarray) -> Scaling | None:
+    """The symmetric scaling of :func:`kkt_solve`'s matrix: ``[s / sqrt(g), sqrt(g) r]``.
+
+    ``s`` the column scale, ``r`` the row scale (hard rows, then task rows), ``g`` the
+    largest ``w s^2`` (1 if no weight is positive): the scaled objective block is
+    ``diag(w s^2) / g``, the scaled rows ``diag(r) A diag(s)``.
+    """
+    ws = np.asarray(weights, float) * column_scale * column_scale
+    g = float(ws.max()) if ws.size and ws.max() > 0.0 else 1.0
+    return Scaling.symmetric(np.r_[column_scale / math.sqrt(g), math.sqrt(g) * row_scale])
+
+
+def saddle_solve(g: np.ndarray, p: np.ndarray, f: np.ndarray, h: np.ndarray,
+                 scaling: Scaling | None = None) -> tuple[np.ndarray, float]:
     """Solve ``[[g, p], [p^T, 0]] [x; y] = [f; h]`` (g symmetric); ``([x; y], cond)``.
 
-    Equilibrated symmetrically, ``S K S`` with ``S = diag(d, e)``: ``d`` the Jacobi
-    scaling of ``g`` (``1 / sqrt(g_ii)``), ``e = 1 / max |col|`` of ``diag(d) p``; a
-    diagonal change of the units of ``x`` or ``y`` leaves the factored matrix
-    unchanged. The condition number is that of ``S K S``.
+    Scaled as ``S K S`` by the symmetric ``scaling`` (the units of ``x``, then of
+    ``y``); the condition number is that of the scaled matrix.
     """
     n, k = g.shape[0], p.shape[1]
-    d = (g.diagonal() + _TINY) ** -0.5
-    pd = p * d[:, None]
-    e = _row_factors(pd.T)
     kkt = np.zeros((n + k, n + k))
-    kkt[:n, :n] = g * np.multiply.outer(d, d)
-    kkt[:n, n:] = pd * e
-    kkt[n:, :n] = kkt[:n, n:].T
-    sol, cond = _lu_plain(kkt, np.concatenate([d * f, e * h]))
-    return sol * np.concatenate([d, e]), cond
-
-
-def _lu_plain(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, float]:
-    """LU solve of an already equilibrated matrix; ``(x, cond_1(a))``."""
-    anorm = float(_lange("1", a))
-    if not math.isfinite(anorm):
-        return _failed(np.shape(b), math.nan)
-    lu, piv, info = _getrf(a)
-    if info != 0:
-        return _failed(np.shape(b), math.inf)
-    x, _ = _getrs(lu, piv, b)
-    return x, condition_number(a, lu, piv, anorm)
+    kkt[:n, :n] = g
+    kkt[:n, n:] = p
+    kkt[n:, :n] = p.T
+    rhs = np.concatenate([f, h])
+    if scaling is not None:
+        kkt *= scaling.matrix
+        rhs *= scaling.row
+    sol, cond = lu_solve(kkt, rhs)
+    return (sol if scaling is None else sol * scaling.row), cond
 
 
 def _as_2d(a: object, what: str) -> np.ndarray:
@@ -290,9 +303,17 @@ def _as_2d(a: object, what: str) -> np.ndarray:
     return arr
 
 
+def _factors(given: object | None, n: int) -> np.ndarray:
+    return np.ones(n) if given is None else np.array(given, dtype=float).reshape(n)
+
+
 def solve_square(a: object, b: object, cond_limit: float = COND_LIMIT,
-                 what: str = "matrix") -> np.ndarray:
+                 what: str = "matrix", row_scale: object | None = None,
+                 column_scale: object | None = None) -> np.ndarray:
     """Solve the square system ``a x = b`` (inputs are not modified).
+
+    ``row_scale`` and ``column_scale`` (positive; default 1) make the condition number
+    judged that of ``diag(row_scale) a diag(column_scale)`` (the units' scales).
 
     Raises:
         ConfigurationError: Shapes that do not match, or non-finite entries.
@@ -303,7 +324,8 @@ def solve_square(a: object, b: object, cond_limit: float = COND_LIMIT,
     if a2.shape[0] != a2.shape[1] or rhs.shape[0] != a2.shape[0]:
         raise ConfigurationError(what, f"cannot solve a {a2.shape} system with a right-hand "
                                  f"side of size {rhs.shape[0]}")
-    x, cond = lu_solve(a2, rhs)
+    n = a2.shape[0]
+    x, cond = lu_solve(a2, rhs, Scaling.of(_factors(row_scale, n), _factors(column_scale, n)))
     if not np.all(np.isfinite(x)):
         cond = math.nan if math.isfinite(cond) else cond
     check_condition(cond, cond_limit, what)
@@ -311,8 +333,12 @@ def solve_square(a: object, b: object, cond_limit: float = COND_LIMIT,
 
 
 def solve_least_norm(a: object, b: object, x0: object | None = None, damping: float = 0.0,
-                     cond_limit: float = COND_LIMIT, what: str = "matrix") -> np.ndarray:
+                     cond_limit: float = COND_LIMIT, what: str = "matrix",
+                     row_scale: object | None = None) -> np.ndarray:
     """Least-norm (``damping = 0``) or damped least-squares solution around ``x0``.
+
+    ``row_scale`` (positive; default 1): the units' scales of the rows, for the
+    condition number judged (:func:`least_norm`).
 
     Raises:
         ConfigurationError: More rows than columns, mismatched shapes, non-finite
@@ -326,7 +352,8 @@ def solve_least_norm(a: object, b: object, x0: object | None = None, damping: fl
         raise ConfigurationError(what, f"least-norm solve needs rows <= columns and a "
                                  f"right-hand side per row; got {a2.shape} and {r.shape}")
     x0v = np.zeros(n) if x0 is None else np.array(x0, dtype=float).reshape(n)
-    y, cond = least_norm(a2, r - a2 @ x0v, float(damping) ** 2)
+    scale = None if row_scale is None else _factors(row_scale, m)
+    y, cond = least_norm(a2, r - a2 @ x0v, float(damping) ** 2, scale)
     x = y + x0v
     if not np.all(np.isfinite(x)):
         cond = math.nan if math.isfinite(cond) else cond

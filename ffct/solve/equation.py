@@ -24,9 +24,10 @@ momentum rows' body block (the system's composite inertia) and solves the reduce
 system in the joint columns, whose matrix is the generalized Jacobian
 ``J* = J_m - J_b H_b^-1 H_m``.
 
-Every factored matrix is equilibrated first (:mod:`ffct.solve.dense`), with the
-constant column scale of the Structure (:attr:`Structure.column_scale`), so that the
-condition number judged does not depend on the units of masses and lengths.
+Every factored matrix is made nondimensional first (:mod:`ffct.solve.dense`), by the
+constant row and column scales of the Structure (:attr:`Structure.row_scale`,
+:attr:`Structure.column_scale`), so that the condition number judged does not depend
+on the units of masses and lengths.
 
 The Equation is the interface a compiled backend implements: same inputs, same
 ``qdd`` and condition number.
@@ -40,7 +41,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ffct.solve.dense import kkt_solve, least_norm, lu_inverse, lu_solve, worse
+from ffct.solve.dense import (
+    Scaling,
+    kkt_scale,
+    kkt_solve,
+    least_norm,
+    lu_inverse,
+    lu_solve,
+    worse,
+)
 from ffct.tasks.base import Rows
 from ffct.tasks.kinds import row_index
 
@@ -61,9 +70,12 @@ class Block:
             rows determine; the structured algorithm eliminates them.
         unit_weights: Every column has weight 1 (the least-norm solve applies).
         reduced_unit_weights: Every column after the eliminated ones has weight 1.
-        column_scale: The equilibration's column scale of the block's columns, or
-            ``None`` where it is 1 for every column.
-        reduced_column_scale: The same for the columns after the eliminated ones.
+        scaling: Nondimensional scaling of the block's rows (hard, then task) and
+            columns (:class:`~ffct.solve.dense.Scaling`; ``None``: uniform).
+        kkt_scaling: The same for its KKT matrix.
+        body_scaling: The same for the eliminated block (leading momentum rows and
+            columns), and ``reduced_scaling``, ``reduced_kkt_scaling`` for the reduced
+            system (the other rows, the columns after the eliminated ones).
     """
 
     hard: Index
@@ -74,8 +86,11 @@ class Block:
     eliminate: int
     unit_weights: bool
     reduced_unit_weights: bool
-    column_scale: np.ndarray | None = None
-    reduced_column_scale: np.ndarray | None = None
+    scaling: Scaling | None = None
+    kkt_scaling: Scaling | None = None
+    body_scaling: Scaling | None = None
+    reduced_scaling: Scaling | None = None
+    reduced_kkt_scaling: Scaling | None = None
 
     @property
     def redundant(self) -> bool:
@@ -95,10 +110,10 @@ class Structure:
         momentum_rows: Leading hard rows that are momentum-rate rows.
         blocks: The independent blocks.
         unused: Free columns in no block (``None``: none); they follow ``x0``.
-        column_scale: Positive constant per column (nv,) by which the solves multiply
-            the columns before they equilibrate the rows (a characteristic length on
-            linear columns, 1 on angular ones: see
-            :func:`ffct.controllers.base.column_scale`); ones by default.
+        column_scale: Positive constant per column (nv,): the units' scale
+            (:func:`ffct.controllers.base.column_scale`); ones by default.
+        row_scale: Positive constants per hard row and per task row, ``(hard, task)``
+            (:func:`ffct.controllers.base.row_scale`); ones by default.
     """
 
     nv: int
@@ -109,46 +124,53 @@ class Structure:
     blocks: tuple[Block, ...]
     unused: Index | None
     column_scale: np.ndarray | None = None
+    row_scale: tuple[np.ndarray, np.ndarray] | None = None
 
     @classmethod
     def build(cls, nv: int, free: Sequence[int], weights: np.ndarray, momentum_rows: int,
               blocks: Sequence[tuple[Sequence[int], Sequence[int], Sequence[int]]],
-              column_scale: np.ndarray | None = None) -> Structure:
-        """Index the free columns and the blocks ``(hard rows, task rows, columns)``."""
-        scale = np.ones(nv) if column_scale is None else np.asarray(column_scale, float)
-        if scale.shape != (nv,) or not np.all(scale > 0.0) or not np.all(np.isfinite(scale)):
-            raise ValueError(f"column_scale must be {nv} positive finite numbers")
+              column_scale: np.ndarray | None = None,
+              row_scale: tuple[Sequence[float], Sequence[float]] | None = None) -> Structure:
+        """Index the free columns and the blocks ``(hard rows, task rows, columns)``.
 
-        def block_scale(part: np.ndarray) -> np.ndarray | None:
-            if not part.size or np.all(part == part[0]):
-                return None  # a common factor: the row equilibration absorbs it
-            out = np.array(part)
-            out.setflags(write=False)
-            return out
-
+        ``row_scale``: ``(hard row factors, task row factors)``, covering every hard
+        and task row the blocks index.
+        """
+        weights = np.asarray(weights, dtype=float)
+        scale = np.ones(nv) if column_scale is None else np.array(column_scale, float)
+        n_hard = max((max(h) + 1 for h, _, _ in blocks if len(h)), default=0)
+        n_task = max((max(t) + 1 for _, t, _ in blocks if len(t)), default=0)
+        hard_scale, task_scale = (np.ones(n_hard), np.ones(n_task)) if row_scale is None \
+            else (np.asarray(row_scale[0], float), np.asarray(row_scale[1], float))
         free_set = sorted(int(c) for c in free)
         fixed = sorted(set(range(nv)) - set(free_set))
         built, used = [], set()
         for hard, task, cols in blocks:
-            cols = [int(c) for c in cols]
+            hard, task, cols = list(hard), list(task), [int(c) for c in cols]
             used |= set(cols)
             w = weights[cols]
             zero = 0
             while zero < len(cols) and w[zero] == 0.0:
                 zero += 1
             eliminate = zero if (zero and zero == momentum_rows and np.all(w[zero:] != 0.0)
-                                 and list(hard)[:zero] == list(range(zero))) else 0
+                                 and hard[:zero] == list(range(zero))) else 0
+            rows = np.r_[hard_scale[hard], task_scale[task]]
             cs = scale[cols]
-            built.append(Block(row_index(hard) if len(hard) else slice(0, 0),
-                               row_index(task) if len(task) else slice(0, 0), row_index(cols),
-                               (len(hard) + len(task), len(cols)), len(hard), eliminate,
-                               bool(np.all(w == 1.0)), bool(np.all(w[eliminate:] == 1.0)),
-                               block_scale(cs), block_scale(cs[eliminate:])))
+            rest, rest_cols = rows[eliminate:], cs[eliminate:]
+            built.append(Block(
+                row_index(hard) if hard else slice(0, 0),
+                row_index(task) if task else slice(0, 0), row_index(cols),
+                (len(hard) + len(task), len(cols)), len(hard), eliminate,
+                bool(np.all(w == 1.0)), bool(np.all(w[eliminate:] == 1.0)),
+                Scaling.of(rows, cs), kkt_scale(w, cs, rows),
+                Scaling.of(rows[:eliminate], cs[:eliminate]) if eliminate else None,
+                Scaling.of(rest, rest_cols) if eliminate else None,
+                kkt_scale(w[eliminate:], rest_cols, rest) if eliminate else None))
         unused = [c for c in free_set if c not in used]
         scale.setflags(write=False)
-        return cls(nv, row_index(free_set), row_index(fixed) if fixed else None,
-                   np.asarray(weights, dtype=float), momentum_rows, tuple(built),
-                   row_index(unused) if unused else None, scale)
+        return cls(nv, row_index(free_set), row_index(fixed) if fixed else None, weights,
+                   momentum_rows, tuple(built), row_index(unused) if unused else None, scale,
+                   (hard_scale, task_scale))
 
 
 @dataclass(frozen=True)
@@ -209,25 +231,25 @@ def _sub(matrix: np.ndarray, rows: Index, cols: Index) -> np.ndarray:
 
 def solve_rows(hard: np.ndarray, h: np.ndarray, task: np.ndarray, t: np.ndarray,
                x0: np.ndarray, weights: np.ndarray, damping2: float,
-               unit_weights: bool, column_scale: np.ndarray | None = None
-               ) -> tuple[np.ndarray, float]:
+               unit_weights: bool, scaling: Scaling | None = None,
+               kkt_scaling: Scaling | None = None) -> tuple[np.ndarray, float]:
     """Dense solve of one block by the solution rule (module docstring).
 
-    ``column_scale`` (the block's columns, ``None``: all 1) enters the equilibration of
-    the square and KKT solves; the least-norm solve's Gram matrix does not depend on
-    it (a column scaling there would change the norm minimized).
+    ``scaling`` (rows: hard then task, and columns) and ``kkt_scaling`` make the
+    matrices factored nondimensional (:mod:`ffct.solve.dense`); the least-norm solve
+    uses the row factors only (a column scaling would change the norm minimized).
     """
     nh, m, n = hard.shape[0], task.shape[0], x0.shape[0]
     if damping2 == 0.0 and nh + m == n:  # square: the paper's single LU
         if nh:
-            return lu_solve(np.vstack([hard, task]), np.concatenate([h, t]), column_scale)
-        return lu_solve(task, t, column_scale)
+            return lu_solve(np.vstack([hard, task]), np.concatenate([h, t]), scaling)
+        return lu_solve(task, t, scaling)
     if unit_weights and (nh == 0 or damping2 == 0.0):  # least norm around x0
         a = np.vstack([hard, task]) if nh else task
         r = (np.concatenate([h, t]) if nh else t) - a @ x0
-        y, cond = least_norm(a, r, damping2)
+        y, cond = least_norm(a, r, damping2, None if scaling is None else scaling.row)
         return x0 + y, cond
-    return kkt_solve(weights, x0, hard, h, task, t, damping2, column_scale)
+    return kkt_solve(weights, x0, hard, h, task, t, damping2, kkt_scaling)
 
 
 def _structured(block: Block, hard: np.ndarray, h: np.ndarray, task: np.ndarray,
@@ -235,9 +257,8 @@ def _structured(block: Block, hard: np.ndarray, h: np.ndarray, task: np.ndarray,
                 damping2: float) -> tuple[np.ndarray, float]:
     """Body columns eliminated through the momentum rows' body block (a Schur complement)."""
     nb = block.eliminate
-    scale = block.column_scale
     # H_b^-1 [H_m | h_b]: the body acceleration as a function of the joints'
-    hb_inv, cond_b = lu_inverse(hard[:nb, :nb], None if scale is None else scale[:nb])
+    hb_inv, cond_b = lu_inverse(hard[:nb, :nb], block.body_scaling)
     x_m, x_h = hb_inv @ hard[:nb, nb:], hb_inv @ h[:nb]
     # the generalized Jacobian J* = J_m - J_b H_b^-1 H_m, and the other hard rows alike
     j_star = task[:, nb:] - task[:, :nb] @ x_m
@@ -249,7 +270,8 @@ def _structured(block: Block, hard: np.ndarray, h: np.ndarray, task: np.ndarray,
     else:
         c_star, c_rhs = hard[nb:, nb:], h[nb:]
     q_m, cond = solve_rows(c_star, c_rhs, j_star, t_star, x0[nb:], weights[nb:], damping2,
-                           block.reduced_unit_weights, block.reduced_column_scale)
+                           block.reduced_unit_weights, block.reduced_scaling,
+                           block.reduced_kkt_scaling)
     out = np.empty(x0.shape[0])
     out[nb:] = q_m
     out[:nb] = x_h - x_m @ q_m
@@ -289,7 +311,7 @@ def solve_equation(eq: Equation, damping: float = 0.0, structured: bool = False)
             x, c = _structured(b, hb, h[b.hard], tb, t[b.task], x0, w, damping2)
         else:
             x, c = solve_rows(hb, h[b.hard], tb, t[b.task], x0, w, damping2, b.unit_weights,
-                              b.column_scale)
+                              b.scaling, b.kkt_scaling)
         qdd[cols] = x
         cond = worse(c, cond)
     if s.unused is not None:  # joint columns no row moves follow the posture
