@@ -139,6 +139,16 @@ def condition_numbers(robot, tasks, states, factory, length=1.0):
                                               zero)).cond for q in states])
 
 
+def scaled_kkt(robot, tasks, q):
+    """The full-order controller's KKT matrix (one block), scaled as its solve scales it."""
+    ctrl = FullOrderController(robot, tasks)
+    eq = ctrl.equation(q, np.zeros(robot.nv), np.zeros(ctrl.task_dim))
+    a = np.vstack([eq.hard.jacobian, eq.task.jacobian])
+    m = a.shape[0]
+    kkt = np.block([[np.diag(ctrl.structure.weights), a.T], [a, np.zeros((m, m))]])
+    return kkt * ctrl.structure.blocks[0].kkt_scaling.matrix
+
+
 FACTORIES = {
     "full-order": FullOrderController,
     "full-order structured": lambda r, t: FullOrderController(r, t, method="structured"),
@@ -153,6 +163,8 @@ def test_allegro_verdicts_do_not_depend_on_mass_or_length_units(allegro, allegro
     tasks = endpoint_tasks(allegro)
     factory = FACTORIES[which]
     reference = condition_numbers(allegro, tasks, allegro_states, factory)
+    reference_exact = [np.linalg.cond(scaled_kkt(allegro, tasks, q), 1)
+                       for q in allegro_states[:5]]
     verdict = ~(reference <= COND_LIMIT)
     assert not verdict[:20].any()  # the random states are regular ...
     assert verdict[20]  # ... the stretched hand is not
@@ -161,8 +173,15 @@ def test_allegro_verdicts_do_not_depend_on_mass_or_length_units(allegro, allegro
             robot = scale_lengths(allegro.with_scaled_masses(body=k, arms=k), length)
             conds = condition_numbers(robot, tasks, allegro_states, factory, length)
             np.testing.assert_array_equal(~(conds <= COND_LIMIT), verdict)
-            # and the numbers themselves agree (where they are not rounding noise)
-            np.testing.assert_allclose(conds[~verdict], reference[~verdict], rtol=1e-6)
+            # and the numbers: LAPACK's estimates (within a factor of 3 of the truth; a
+            # rounding-level change can move the estimator's path), and the exact
+            # condition of the scaled KKT matrix the augmented solve factors
+            ratio = conds[~verdict] / reference[~verdict]
+            assert np.all((ratio > 1 / 3) & (ratio < 3)), ratio
+            if which == "full-order":
+                exact = [np.linalg.cond(scaled_kkt(robot, tasks, scaled_q(robot, q, length)),
+                                        1) for q in allegro_states[:5]]
+                np.testing.assert_allclose(exact, reference_exact, rtol=1e-6)
 
 
 def test_the_unequilibrated_verdicts_did_depend_on_the_units(allegro, allegro_states):
@@ -205,8 +224,9 @@ def test_cooperative_full_order_solves_with_a_body_1e6_heavier(robot_name):
         for cls in (CooperativeFullOrderController, CooperativeSimplifiedController):
             ref, new = cls(system), cls(scaled)
             zero = np.zeros(ref.task_dim)
-            assert new.solve(new.equation(q, v, zero)).cond == pytest.approx(
-                ref.solve(ref.equation(q, v, zero)).cond, rel=1e-7)
+            ratio = new.solve(new.equation(q, v, zero)).cond / ref.solve(
+                ref.equation(q, v, zero)).cond
+            assert 1 / 3 < ratio < 3  # the same matrix: LAPACK's estimates within 3x
 
 
 def test_catalog_ready_poses_stay_well_conditioned():
@@ -377,3 +397,41 @@ def test_row_and_column_scales_make_the_entries_dimensionless():
     data = planar.model.createData()
     pin.ccrba(planar.model, data, pin.neutral(planar.model), np.zeros(7))
     assert length == pytest.approx(np.sqrt(np.trace(data.Ig.inertia) / (2 * 54.52)))
+
+
+@pytest.mark.parametrize("robot_name", ["planar-two-arm", "spacecraft-dual-7dof"])
+def test_cooperative_verdicts_do_not_depend_on_length_units(robot_name, monkeypatch):
+    """The closure, momentum and object rows, and the grasp-wrench KKT, at 0.1 .. 10 x."""
+    from ffct.controllers import wrenches
+    from ffct.objects import CooperativeSystem, RigidObject
+
+    seen = []
+    real = wrenches.saddle_solve
+
+    def recording(*args):
+        sol, cond = real(*args)
+        seen.append(cond)
+        return sol, cond
+
+    monkeypatch.setattr(wrenches, "saddle_solve", recording)
+    nominal = ffct.load(robot_name)
+    results = {}
+    for length in LENGTH_SCALES:
+        robot = scale_lengths(nominal, length)
+        q = scaled_q(robot, ffct.ready_configuration(nominal), length)
+        tips = list(robot.endpoint_positions(q).values())
+        box = RigidObject.box(6.9, (0.10 * length, float(np.linalg.norm(tips[0] - tips[1])),
+                                    0.05 * length))
+        system = CooperativeSystem.grasping(robot, box, q)
+        conds = []
+        for cls in (CooperativeFullOrderController, CooperativeSimplifiedController):
+            ctrl = cls(system)
+            seen.clear()
+            ctrl.compute(system.q_grasp, np.zeros(system.nv), np.zeros(ctrl.task_dim))
+            conds += [ctrl.solve(ctrl.equation(system.q_grasp, np.zeros(system.nv),
+                                               np.zeros(ctrl.task_dim))).cond, seen[0]]
+        results[length] = np.array(conds)
+    for length in LENGTH_SCALES:  # LAPACK's estimates: within its factor of 3
+        ratio = results[length] / results[1.0]
+        assert np.all((ratio > 1 / 3) & (ratio < 3)), ratio
+    assert results[1.0].max() < 1e6
