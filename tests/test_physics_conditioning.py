@@ -27,7 +27,7 @@ from ffct.controllers import (
     FullOrderController,
     SimplifiedController,
 )
-from ffct.controllers.base import (
+from ffct.controllers.units import (
     characteristic_length,
     characteristic_mass,
     column_scale,

@@ -69,8 +69,11 @@ class ArmInertiaRatio:
     ``rho <= rho_tr <= body_nv * rho``), the matrix
     ``E = M_mm^-1 M_mb M_bb^-1 M_bm`` by which the body's reaction reduces the arms'
     inertia (the joint-space inertia is ``M_mm (I - E)``) has eigenvalues in
-    ``[0, rho / (1 + rho)]``, because ``M_mb M_bb^-1 M_bm <= M_mm`` restricted to the
-    arms' share ``Y_a`` of ``M_bb = Y_b + Y_a``. Hence for a simplified plan
+    ``[0, rho / (1 + rho)]``: the kinetic energy of everything but the body,
+    ``[[Y_a, M_bm], [M_mb, M_mm]]``, is positive semi-definite, so
+    ``M_bm M_mm^-1 M_mb <= Y_a``, and the non-zero eigenvalues of ``E`` are those of
+    ``(Y_b + Y_a)^-1 M_bm M_mm^-1 M_mb``, at most ``lambda_max((Y_b + Y_a)^-1 Y_a) =
+    rho / (1 + rho)``. Hence for a simplified plan
     ``qdd^`` at rest (torques ``M_mm qdd^``) the plant's joint accelerations
     ``qdd = (I - E)^-1 qdd^`` satisfy, in the arms' kinetic-energy norm
     ``|x|_M = sqrt(x^T M_mm x)``::

@@ -18,7 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ffct.controllers.base import ControlResult, characteristic_length, row_scale
+from ffct.controllers.base import ControlResult
+from ffct.controllers.units import characteristic_length, row_scale
 from ffct.errors import TaskError
 from ffct.objects import CooperativeSystem
 from ffct.solve import COND_LIMIT, Scaling, check_condition, saddle_solve

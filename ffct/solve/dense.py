@@ -12,7 +12,7 @@ and columns by powers of ``L``. Either leaves the solution unchanged in physical
 terms, but not the condition number of the matrix as built, so the solves factor
 the *nondimensional* system ``diag(r) A diag(s)`` (:class:`Scaling`), with constant
 ``r`` and ``s`` from a characteristic mass ``m`` and length ``l`` of the robot
-(:func:`ffct.controllers.base.row_scale`, :func:`ffct.controllers.base.column_scale`):
+(:func:`ffct.controllers.units.row_scale`, :func:`ffct.controllers.units.column_scale`):
 
 ============================  ===============
 row or column                 factor

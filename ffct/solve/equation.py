@@ -111,9 +111,9 @@ class Structure:
         blocks: The independent blocks.
         unused: Free columns in no block (``None``: none); they follow ``x0``.
         column_scale: Positive constant per column (nv,): the units' scale
-            (:func:`ffct.controllers.base.column_scale`); ones by default.
+            (:func:`ffct.controllers.units.column_scale`); ones by default.
         row_scale: Positive constants per hard row and per task row, ``(hard, task)``
-            (:func:`ffct.controllers.base.row_scale`); ones by default.
+            (:func:`ffct.controllers.units.row_scale`); ones by default.
     """
 
     nv: int
