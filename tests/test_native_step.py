@@ -19,6 +19,9 @@ from ffct.controllers import (
 )
 from ffct.tasks import EndpointTask, bind_tasks, endpoint_tasks
 
+#: The phase-1 compiled step assumes a constant body twist (qdd_b = 0).
+TWIST = "constant-twist"
+
 pytestmark = pytest.mark.skipif(not _native.available, reason=_native.reason)
 
 ROBOTS = {name: ffct.load(name) for name in ffct.names()}
@@ -57,7 +60,7 @@ def _tasks(name: str, kind: str) -> list[EndpointTask]:
 @pytest.mark.parametrize(("name", "kind"), CASES)
 def test_simplified(name: str, kind: str) -> None:
     robot = ROBOTS[name]
-    c = SimplifiedController(robot, _tasks(name, kind))
+    c = SimplifiedController(robot, _tasks(name, kind), body_motion=TWIST)
     step = _native.step_for(c)
     assert step.solver == "blocks"
     _assert_same(step, c, robot, seed=1)
@@ -102,10 +105,10 @@ def test_simplified_variants(name: str) -> None:
     kind = "xy" if robot.base == "planar" else "pose"
     tasks = _tasks(name, kind)
     posture = Posture(ffct.ready_configuration(robot), kp=4.0, kv=3.0)
-    for c, extra in [(SimplifiedController(robot, tasks, posture=posture), None),
-                     (SimplifiedController(robot, tasks, damping=0.05), None),
+    for c, extra in [(SimplifiedController(robot, tasks, posture=posture, body_motion=TWIST), None),
+                     (SimplifiedController(robot, tasks, damping=0.05, body_motion=TWIST), None),
                      (KnownBodyAccelerationController(robot, tasks), "body_accel"),
-                     (VelocityNeglectingController(robot, tasks), None)]:
+                     (VelocityNeglectingController(robot, tasks, body_motion=TWIST), None)]:
         _assert_same(_native.step_for(c), c, robot, seed=5, extra=extra)
 
 
@@ -114,7 +117,7 @@ def test_unused_joints_follow_the_posture() -> None:
     robot = ROBOTS["spacecraft-dual-7dof"]
     tasks = [EndpointTask(robot.arms[0].endpoint, "pose")]
     posture = Posture(ffct.ready_configuration(robot), kp=2.0)
-    for c in (SimplifiedController(robot, tasks, posture=posture),
+    for c in (SimplifiedController(robot, tasks, posture=posture, body_motion=TWIST),
               FullOrderController(robot, tasks, method="structured", posture=posture)):
         step = _native.step_for(c)
         _assert_same(step, c, robot, seed=6)
@@ -123,7 +126,8 @@ def test_unused_joints_follow_the_posture() -> None:
 
 def test_input_errors() -> None:
     robot = ROBOTS["planar-two-arm"]
-    step = _native.step_for(SimplifiedController(robot, _tasks("planar-two-arm", "xy")))
+    step = _native.step_for(SimplifiedController(robot, _tasks("planar-two-arm", "xy"),
+                                                 body_motion=TWIST))
     q, v, a = ffct.ready_configuration(robot), np.zeros(robot.nv), np.zeros(4)
     with pytest.raises(ValueError, match="q: expected 8 entries, got 3"):
         step.compute(q[:3], v, a)
@@ -204,7 +208,8 @@ def test_structure_errors() -> None:
 
 def test_non_finite_input_gives_nan_condition() -> None:
     robot = ROBOTS["spacecraft-dual-7dof"]
-    for c in (SimplifiedController(robot, _tasks("spacecraft-dual-7dof", "pose")),
+    for c in (SimplifiedController(robot, _tasks("spacecraft-dual-7dof", "pose"),
+                                   body_motion=TWIST),
               FullOrderController(robot, _tasks("spacecraft-dual-7dof", "pose"),
                                   method="structured")):
         step = _native.step_for(c)
@@ -219,7 +224,7 @@ def test_non_finite_input_gives_nan_condition() -> None:
 def test_benchmark_timers() -> None:
     """The C++-timed step and floors the benchmark uses run and reject unknown floors."""
     robot = ROBOTS["planar-two-arm"]
-    c = SimplifiedController(robot, _tasks("planar-two-arm", "xy"))
+    c = SimplifiedController(robot, _tasks("planar-two-arm", "xy"), body_motion=TWIST)
     raw = _native.step_for(c).model_check
     q, v, a = ffct.ready_configuration(robot), np.zeros(robot.nv), np.zeros(4)
     assert raw.time_compute(q, v, a, None, 3) > 0.0

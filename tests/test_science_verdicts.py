@@ -102,6 +102,11 @@ def test_about_alike_order_and_limit():
     assert V.tends_to_zero(k, 1.0 / k).word == V.HOLDS  # slope -1
     assert V.tends_to_zero(k, k ** -0.2).word == V.IN_PART  # decreasing, slope -0.2
     assert V.tends_to_zero(k, np.ones_like(k) + k * 1e-3).word == V.DIFFERS
+    # two points a factor 1e6 apart: slope log10(1e-8 / 1e-2) / 6 = -1, -1/6, +1/6
+    assert V.falls_with(1e-2, 1e-8, 1e6).word == V.HOLDS
+    assert "log-log slope -1.00" in V.falls_with(1e-2, 1e-8, 1e6).reason
+    assert V.falls_with(1e-2, 1e-3, 1e6).word == V.IN_PART
+    assert V.falls_with(1e-2, 1e-1, 1e6).word == V.DIFFERS
 
 
 def test_share_and_combine():

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from ffct.report import (
     benchmarks,
+    body_motion,
     body_sweep,
     closed_loop,
     closed_loop_mc,
@@ -48,6 +49,7 @@ SECTIONS: tuple[Section, ...] = (
             monte_carlo.build),
     Section("velocity-ablation", "Velocity ablation: f_NL with and without body velocity",
             velocity_ablation.build),
+    Section("body-motion", "Body motion: f_NL of a drifting, tumbling body", body_motion.build),
     Section("fixed-base", "Eqs. (1)-(5): the fixed-base arm as the heavy-body limit",
             fixed_base.build),
     Section("known-body-accel", "Eq. (13): a known body acceleration under thrust",

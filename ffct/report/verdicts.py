@@ -54,6 +54,7 @@ __all__ = [
     "bound",
     "combine",
     "count",
+    "falls_with",
     "fraction",
     "is_zero",
     "less",
@@ -317,6 +318,24 @@ def tends_to_zero(x: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarr
     word = HOLDS if decreasing and slope <= LIMIT_SLOPE else IN_PART if decreasing else DIFFERS
     return Verdict(word, f"{what} {_g(ys[top][0])} -> {_g(ys[-1])} over the last decade, "
                          f"log-log slope {slope:.2f}", "limit")
+
+
+def falls_with(reference: float, limit: float, factor: float,
+               what: str = "value") -> Verdict:
+    """``y -> 0`` in a limit, from two points ``factor`` apart (rule ``limit``).
+
+    The log-log slope between ``|y| = reference`` and ``|y| = limit`` (the value
+    ``factor`` times further towards the limit, e.g. a body ``factor`` times heavier)
+    is judged like :func:`tends_to_zero`'s.
+    """
+    r, y, k = abs(float(reference)), abs(float(limit)), float(factor)
+    if not (r > 0 and k > 1):
+        raise AnalysisError(f"falls_with: need a positive reference and a factor > 1, got "
+                            f"{reference!r}, {factor!r}")
+    slope = math.log10(max(y, ROUNDOFF * r) / r) / math.log10(k)
+    word = HOLDS if slope <= LIMIT_SLOPE else IN_PART if y < r else DIFFERS
+    return Verdict(word, f"{what} {_g(r)} -> {_g(y)} over a factor {_g(k)}, log-log slope "
+                         f"{slope:.2f}", "limit")
 
 
 def share(parts: Mapping[str, bool], what: str = "parts") -> Verdict:
