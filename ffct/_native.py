@@ -22,10 +22,13 @@ not found, a pin whose minor version differs from the one it was built against, 
 controller does, warns one line (:class:`NativeUnavailableWarning`), ``available`` is
 False and every controller runs on Python; ``reason`` says why.
 
-What the step computes that the Python side does not have yet: ``body_motion``, the
-assumed acceleration of the body columns of a simplified controller
-(:data:`BODY_MOTIONS`), read from ``controller.body_motion`` when the controller has
-that attribute (else today's "constant-twist", ``qdd_b = 0``).
+The compiled step mirrors the reference's physics: the simplified controllers'
+``body_motion`` (:data:`BODY_MOTIONS`), the nondimensional scalings of every factored
+matrix (the condition numbers judged are the reference's, scale-free; the solve by
+arms, ``method="hub"``, certifies bounds of unscaled matrices and is therefore only
+chosen automatically where no scaling is needed), the unit-norm check of q's
+quaternions and (cos, sin) pairs, and the arm-inertia ratio of the simplified
+controllers (``ControlResult.arm_inertia_ratio``).
 
 Bindings: nanobind for the module and classes (a method call costs ~20 ns, pybind11
 ~30 ns); the hot path reads and allocates its numpy arrays through numpy's C API,
@@ -43,6 +46,8 @@ from types import ModuleType
 from typing import Any
 
 import numpy as np
+
+from ffct.robot.state import UNIT_NORM_TOL
 
 #: Environment variable that disables the extension when set to "0".
 ENV_VARIABLE = "FFCT_NATIVE"
@@ -63,7 +68,8 @@ STAGES = ("kinematics", "rows", "solve", "rnea", "wrenches")
 _HOOKS = ("compute", "equation", "solve", "solver", "_kinematics", "_momentum", "_fixed",
           "_model_velocity", "_body_acceleration", "_constraint_rows", "_constraint_count",
           "_finish", "_finish_native", "_native_extra", "_momentum_rate",
-          "_checked_body_accel", "_attach_backend", "_compute_native")
+          "_checked_body_accel", "_attach_backend", "_compute_native", "_indicator",
+          "_native_ratio", "_judged")
 
 
 class NativeUnavailableWarning(RuntimeWarning):
@@ -184,6 +190,10 @@ def unsupported_reason(controller: Any) -> str:
     return ""
 
 
+def _floats(values: Any) -> list[float]:
+    return [float(x) for x in np.asarray(values, dtype=float).ravel()]
+
+
 def _indices(index: slice | np.ndarray | None, n: int) -> list[int]:
     if index is None:
         return []
@@ -221,6 +231,8 @@ def _wrench_spec(w: Any) -> Any:
     spec.hand_points = [float(x) for _, p in w._hands for x in p]
     spec.equal_sharing = w.load_sharing == "equal"
     spec.squeeze = float(w.squeeze)
+    if w._scaling is not None:  # the KKT matrix made nondimensional
+        spec.scale = _floats(w._scaling.row)
     return spec
 
 
@@ -285,6 +297,19 @@ def spec_for(controller: Any, *, method: str = "auto", body_motion: str | None =
         bs.eliminate = int(b.eliminate)
         bs.unit_weights, bs.reduced_unit_weights = bool(b.unit_weights), \
             bool(b.reduced_unit_weights)
+        # the Python Block's nondimensional scalings (ffct.solve.dense.Scaling)
+        if b.scaling is not None:
+            bs.row_scale, bs.column_scale = _floats(b.scaling.row), _floats(b.scaling.column)
+        if b.kkt_scaling is not None:
+            bs.kkt_scale = _floats(b.kkt_scaling.row)
+        if b.body_scaling is not None:
+            bs.body_row_scale = _floats(b.body_scaling.row)
+            bs.body_column_scale = _floats(b.body_scaling.column)
+        if b.reduced_scaling is not None:
+            bs.reduced_row_scale = _floats(b.reduced_scaling.row)
+            bs.reduced_column_scale = _floats(b.reduced_scaling.column)
+        if b.reduced_kkt_scaling is not None:
+            bs.reduced_kkt_scale = _floats(b.reduced_kkt_scaling.row)
         blocks.append(bs)
     spec.blocks = blocks
     spec.structured, spec.method = bool(c.structured), method
@@ -296,6 +321,11 @@ def spec_for(controller: Any, *, method: str = "auto", body_motion: str | None =
     spec.extra = ("momentum_rate" if c.momentum_rows else
                   "body_accel" if not c.solves_body else "none")
     spec.cond_limit = float(c.cond_limit)
+    spec.unit_blocks = [int(i) for block in c._unit_blocks for i in block]
+    spec.unit_tol = float(UNIT_NORM_TOL)
+    ratio = getattr(c, "_ratio", None)  # the simplified controllers' indicator
+    if ratio is not None:
+        spec.ratio_weights = _floats(ratio.weights)
     return spec
 
 

@@ -74,13 +74,16 @@ def test_hub_equals_dense_elimination_and_bounds_its_estimate(name, kind, dampin
     dense = _native.step_for(ref, method="eliminate")
     for q, v, rng in states(robot, seed=3):
         a = rng.standard_normal(ref.task_dim)
-        f1, qdd1, cond_hub = hub.compute(q, v, a)
-        f2, qdd2, cond_dense = dense.compute(q, v, a)
+        f1, qdd1, cond_hub, _ = hub.compute(q, v, a)
+        f2, qdd2, cond_dense, _ = dense.compute(q, v, a)
         assert np.abs(f1 - f2).max() <= RTOL * np.abs(f2).max()
         reference = ref.solve(ref.equation(q, v, a)).cond
         for cond in (cond_hub, cond_dense):  # bounds below the limit: they prove the verdict
             assert reference * (1.0 - 1e-9) <= cond <= ref.cond_limit
-    assert hub.fallbacks == 0 and hub.solver.startswith("hub")
+    assert hub.fallbacks == 0
+    # damped, the hub would weigh the task residuals by the units' row factors: the
+    # nondimensional (scaled) rows of a real robot are then solved densely
+    assert hub.solver.startswith("hub" if damping == 0.0 else "eliminate")
 
 
 LIMIT_CASES = [("simplified", SimplifiedController, {}),
@@ -125,7 +128,7 @@ def test_hub_hands_doubtful_steps_to_the_dense_elimination():
         nat = FullOrderController(robot, tasks, method="structured", cond_limit=limit)
         step = _native.step_for(ref)
         assert step.solver == "hub/least-norm"
-        f, _, cond = step.compute(q, v, a)
+        f, _, cond, _ = step.compute(q, v, a)
         assert step.fallbacks == 1 and cond <= limit
         np.testing.assert_allclose(nat.compute(q, v, a).generalized_force,
                                    ref.compute(q, v, a).generalized_force, rtol=0,
@@ -143,7 +146,7 @@ def test_unused_joints_follow_the_posture():
         for q, v, rng in states(robot, seed=6):
             a = rng.standard_normal(6)
             r = ref.compute(q, v, a)
-            f, qdd, _ = step.compute(q, v, a)
+            f, qdd, _, _ = step.compute(q, v, a)
             assert np.abs(f - r.generalized_force).max() <= RTOL * np.abs(f).max()
             if make is SimplifiedController:  # -kv v on the free arm
                 np.testing.assert_allclose(qdd[13:], -2.0 * v[13:], rtol=1e-14)
@@ -184,11 +187,11 @@ def test_body_motions(name, motion):
         a = rng.standard_normal(ref.task_dim)
         body = expected_body_accel(robot, motion, q, v)
         r = ref.compute(q, v, a, body_accel=body)
-        f, qdd, _ = step.compute(q, v, a)
+        f, qdd, _, _ = step.compute(q, v, a)
         np.testing.assert_allclose(qdd[: robot.body_nv], body, rtol=1e-12, atol=1e-12)
         assert np.abs(f - r.generalized_force).max() <= RTOL * np.abs(f).max()
         given = rng.standard_normal(robot.body_nv)  # a given body acceleration wins
-        f, qdd, _ = step.compute(q, v, a, given)
+        f, qdd, _, _ = step.compute(q, v, a, given)
         np.testing.assert_array_equal(qdd[: robot.body_nv], given)
 
 

@@ -69,8 +69,9 @@ def test_claims_summary_has_a_verdict_for_each_claim(fast_report):
     summary = text.split("## Claims checked", 1)[1].split("\n## ", 1)[0]
     rows = [r for r in summary.splitlines() if re.match(r"\| \d+ \|", r)]
     assert len(rows) >= 12
-    assert all(r.rstrip().endswith("** |") for r in rows)
+    assert all(re.search(r"\| \*\*(holds|holds in part|differs)\*\* \| [^|]", r) for r in rows)
     assert any("T within 3%" in r and "holds in part" in r for r in rows)
+    assert "**How verdicts are decided.**" in summary
 
 
 def test_a_section_is_a_build_function_and_one_entry(tmp_path):
@@ -78,7 +79,7 @@ def test_a_section_is_a_build_function_and_one_entry(tmp_path):
 
     def extra(ctx: report.ReportContext) -> report.SectionOutput:
         built.append(ctx.section)
-        ctx.claim("a claim", "1", "1", "matches")
+        ctx.claim("a claim", "1", "1", report.verdicts.count(1, 1))
         path = ctx.path("data/extra.csv")
         path.write_text("x\n1\n")
         return report.SectionOutput(f"extra section (fast={ctx.fast})", (path,))
@@ -91,7 +92,7 @@ def test_a_section_is_a_build_function_and_one_entry(tmp_path):
     assert built == ["extra"]
     assert res.sections == ("summary", "extra", "reproducibility")
     assert "## An extra section\n\nextra section (fast=True)" in text
-    assert "| 1 | a claim | 1 | 1 | **matches** |" in text  # the summary, built after it
+    assert "| 1 | a claim | 1 | 1 | **holds** | count 1 = 1 |" in text  # the summary, after it
     assert text.index("## Claims checked") < text.index("## An extra section")
     assert res.files == (tmp_path / "data/extra.csv",)
 

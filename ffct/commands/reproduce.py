@@ -8,15 +8,22 @@ from pathlib import Path
 from typing import Any
 
 from ffct.cli import command
-from ffct.commands._args import add_out_argument, arguments_record, jobs
+from ffct.commands._args import add_out_argument, arguments_record, jobs, non_negative_int
 from ffct.commands._output import RunOutput, StepProgress
 from ffct.commands.bench import DEFAULT_RESULTS
 from ffct.errors import ExecutorError
 
 
 def _configure(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--fast", action="store_true",
-                   help="reduced mode: 13-point sweeps, coarse grids, few samples (seconds)")
+    mode = p.add_mutually_exclusive_group()
+    mode.add_argument("--fast", action="store_true",
+                      help="reduced mode: 13-point sweeps, coarse grids, few samples (seconds)")
+    mode.add_argument("--full", action="store_true",
+                      help="long mode: the closed-loop Monte Carlo with 1000 samples (3000 "
+                           "runs) and the whole safety campaign (use --jobs or --dask)")
+    p.add_argument("--seed", type=non_negative_int, default=0, metavar="N",
+                   help="seed of every random draw (Monte-Carlo samples, sensing noise, "
+                        "camera grid origins); recorded in the report")
     p.add_argument("--jobs", type=jobs, default=1, metavar="N",
                    help="local worker processes for sweeps (Dask workers with --dask local)")
     p.add_argument("--dask", default=None, metavar="ADDRESS",
@@ -59,7 +66,8 @@ def _reproduce(args: argparse.Namespace) -> int:
             def log(message: str) -> None:
                 progress(message.replace(str(run.dir), str(args.out)))
 
-            result = generate_report(run.dir, fast=args.fast, executor=executor, log=log,
+            result = generate_report(run.dir, fast=args.fast, full=args.full, seed=args.seed,
+                                     executor=executor, log=log,
                                      only=args.section, bench_results=args.bench_results,
                                      command=args.explicit_command)
     finally:
@@ -68,8 +76,9 @@ def _reproduce(args: argparse.Namespace) -> int:
             client.close()
         if cluster is not None:
             cluster.close()
-    held = sum(c.verdict.startswith(("holds", "matches")) for c in result.claims)
+    words = [c.verdict.word for c in result.claims]
+    held, part = words.count("holds"), words.count("holds in part")
     print(f"{run.final(result.path)}: {len(result.sections)} sections, {len(result.files)} "
-          f"figures and tables, {held} of {len(result.claims)} claims hold or match "
+          f"figures and tables, of {len(result.claims)} claims {held} hold, {part} hold in part "
           f"({time.perf_counter() - t0:.1f} s)")
     return 0

@@ -18,8 +18,8 @@ A controller is only a choice of rows and columns, made in one place,
   :meth:`Controller._body_acceleration` (zero: Eq. 9; known: Eq. 13), while the
   body velocity stays in the drifts and in RNEA (Eq. 11).
 
-Cooperative controllers add closure rows to the hard rows (:meth:`_constraint_rows`)
-and distribute the grasp wrenches after RNEA (:meth:`_finish`). The QP path (limits)
+Cooperative controllers add closure rows to the hard rows (``Controller._constraint_rows``)
+and distribute the grasp wrenches after RNEA (``Controller._finish``). The QP path (limits)
 solves the same Equation.
 
 Two backends compute the same step (``backend=``, :attr:`Controller.backend`): the
@@ -27,22 +27,31 @@ Python reference above, and by default, when it is available and the controller 
 made only of what it knows, the compiled step (:mod:`ffct._native`: the same rows,
 rule and blocks in one C++ call). Bad input becomes :class:`~ffct.errors.ConfigurationError`
 without checks on the happy path: Pinocchio checks sizes, and a non-finite input shows
-up as a NaN condition number, which triggers the diagnosis.
+up as a NaN condition number, which triggers the diagnosis. The one check made at
+every step is the norm of q's unit blocks (a quaternion, a planar (cos, sin) pair):
+Pinocchio accepts a non-unit one and silently scales the rotation it stands for.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 
 from ffct.controllers.backend import NativeBackend
 from ffct.controllers.options import Limits, Posture, limit_bounds
+from ffct.controllers.units import (
+    characteristic_length,
+    characteristic_mass,
+    column_scale,
+    row_scale,
+)
 from ffct.errors import ConfigurationError, FfctError, TaskError
 from ffct.robot import Robot
+from ffct.robot.state import UNIT_NORM_TOL
 from ffct.solve import (
     COND_LIMIT,
     Equation,
@@ -69,7 +78,6 @@ __all__ = ["ControlResult", "Controller", "Limits", "Posture", "TaskState"]
 
 _F64 = np.dtype(np.float64)
 
-
 @dataclass(frozen=True, slots=True)
 class ControlResult:
     """What one control step produced.
@@ -80,11 +88,18 @@ class ControlResult:
         qdd: Generalized accelerations the controller planned, (nv,). The body block
             is Pinocchio's (body-frame spatial acceleration for a free-flyer).
         body_nv: Number of body rows (6, 3, or 0 for a fixed base).
+        arm_inertia_ratio: The simplified controllers' a-priori indicator of their
+            model error at this state
+            (:class:`~ffct.controllers.simplified.ArmInertiaRatio`: the arms'
+            locked inertia over the body's, summed over the body's directions of
+            motion; it bounds the relative error of the arms' accelerations in
+            their kinetic-energy norm). ``None`` for the other controllers.
     """
 
     generalized_force: np.ndarray
     qdd: np.ndarray
     body_nv: int
+    arm_inertia_ratio: float | None = field(default=None, kw_only=True)
 
     @property
     def tau(self) -> np.ndarray:
@@ -149,8 +164,9 @@ class Controller(NativeBackend):
             :class:`~ffct.errors.SingularConfigurationError` near singularities).
         posture: Secondary objective for redundant task sets (default: damp joint
             velocities with kv = 2 1/s).
-        cond_limit: Largest accepted condition number of a solved matrix (1-norm;
-            the momentum rows are in [kg], the task rows in [m]).
+        cond_limit: Largest accepted condition number of a solved matrix (1-norm,
+            of the nondimensional matrix: free of the units of mass and length, see
+            :mod:`ffct.solve.dense`).
         limits: Joint acceleration and torque limits (solved as a QP).
         backend: "auto" (the compiled step when available and applicable, else the
             Python reference), "native" (required) or "python" (:mod:`ffct._native`).
@@ -174,6 +190,9 @@ class Controller(NativeBackend):
     neglects_body_velocity: bool = False
     #: Whether the structured algorithm eliminates the body columns.
     structured: bool = False
+    #: Whether the kinematics pass computes the composite inertias (``oYcrb``), for
+    #: :meth:`_indicator`.
+    composite_inertia: bool = False
     #: The solve of the Equation, ``solver(eq, damping, structured) -> Solution``: the
     #: numpy/LAPACK reference; a compiled backend with the same signature replaces it.
     solver: Callable[[Equation, float, bool], Solution] = staticmethod(solve_equation)
@@ -206,6 +225,8 @@ class Controller(NativeBackend):
                                                                        strict=True))
         self._desired_shape = (self.task_dim,)
         self._needs = kinematics_needed(self.tasks)
+        # q's unit-norm blocks (quaternions, (cos, sin) pairs), checked at every step
+        self._unit_blocks = tuple((b.start, b.stop) for b in robot.unit_blocks)
         self._zero = _frozen_zeros(self.nv)
         self._no_rows = Rows(np.zeros((0, self.nv)), np.zeros(0))
         self.limits = limits
@@ -226,6 +247,10 @@ class Controller(NativeBackend):
         """Number of hard rows after the momentum rows (:meth:`_constraint_rows`)."""
         return 0
 
+    def _constraint_row_kinds(self) -> tuple[int, ...]:
+        """The 6D rows (0-2 linear, 3-5 angular) the constraint rows select (none here)."""
+        return ()
+
     def _setup(self) -> None:
         """Build the column structure and the QP, from the choices of rows and columns."""
         nb, nv = self.nb, self.nv
@@ -237,7 +262,15 @@ class Controller(NativeBackend):
         weights = np.ones(nv)
         if self.momentum_rows:
             weights[:nb] = 0.0  # the momentum rows determine the body: no posture on it
-        self.structure = Structure.build(nv, free, weights, self.n_momentum, self._blocks(free))
+        # the units' scales that make every solved matrix nondimensional (scale-free
+        # condition numbers, ffct.solve.dense)
+        length, mass = characteristic_length(self.model), characteristic_mass(self.model)
+        hard_scale = np.r_[row_scale(self.momentum_rows, length, mass),
+                           row_scale(self._constraint_row_kinds(), length)]
+        task_scale = np.concatenate([row_scale(t.rows, length) for t in self.tasks])
+        self.structure = Structure.build(nv, free, weights, self.n_momentum, self._blocks(free),
+                                         column_scale(self.model, length),
+                                         (hard_scale, task_scale))
         self.redundant = any(b.redundant for b in self.structure.blocks)
         if self.limits is not None:
             accel, torque = self._qp_bounds
@@ -269,7 +302,9 @@ class Controller(NativeBackend):
                 the full-order controller, ``body_accel`` for the simplified ones).
 
         Raises:
-            ConfigurationError: Wrong sizes, NaN or infinite inputs, unknown inputs.
+            ConfigurationError: Wrong sizes, NaN or infinite inputs, unknown inputs, a
+                quaternion or (cos, sin) pair in ``q`` whose norm is off 1 by more than
+                :data:`~ffct.robot.state.UNIT_NORM_TOL` (the message names the entries).
             SingularConfigurationError: A (nearly) singular Jacobian equation.
             InfeasibleError: Limits that the tasks cannot meet (with ``limits``).
         """
@@ -283,6 +318,10 @@ class Controller(NativeBackend):
         try:
             if type(q) is not np.ndarray or q.dtype is not _F64:
                 q = np.asarray(q, dtype=float)
+            for start, stop in self._unit_blocks:  # a non-unit quaternion scales rotations
+                part = q[start:stop]
+                if abs(math.sqrt(part @ part) - 1.0) > UNIT_NORM_TOL:
+                    self.robot.check_q(q)  # raises, naming the entries
             if type(v) is not np.ndarray or v.dtype is not _F64:
                 v = np.asarray(v, dtype=float)
             eq = self.equation(q, v, a, **inputs)
@@ -303,8 +342,12 @@ class Controller(NativeBackend):
         return self._finish(force, qdd, eq)
 
     def _finish_native(self, out: tuple) -> ControlResult:
-        """The result from the compiled step's ``(force, qdd, cond, ...)``."""
-        return ControlResult(out[0], out[1], self.nb)
+        """The result from the compiled step's ``(force, qdd, cond, ratio)``."""
+        return ControlResult(out[0], out[1], self.nb, arm_inertia_ratio=self._native_ratio(out[3]))
+
+    def _native_ratio(self, value: float) -> float | None:
+        """The indicator from the compiled step's value (:meth:`_indicator`): none here."""
+        return None
 
     def equation(self, q: np.ndarray, v: np.ndarray, desired: np.ndarray,
                  momentum_rate: np.ndarray | None = None,
@@ -328,7 +371,7 @@ class Controller(NativeBackend):
         # momentum-rate rows (Eq. 7) or none; body columns solved for, or fixed at the
         # assumed body acceleration (Eq. 9: zero, Eq. 13: known).
         hard, target = self._momentum(momentum_rate) if self.momentum_rows else ([], None)
-        fixed = self._zero if self.solves_body else self._fixed(q, v, body_accel)
+        fixed = self._zero if self.solves_body else self._fixed(q, v_model, body_accel)
         constraint = self._constraint_rows()
         if constraint is not None:  # closed chains: exact closure rows
             hard.append(constraint)
@@ -365,9 +408,11 @@ class Controller(NativeBackend):
         """The step's one kinematics pass: every row reads ``self.data`` afterwards."""
         model, data = self.model, self.data
         pin.forwardKinematics(model, data, q, v_model, self._zero)  # drifts: qdd = 0
-        if self.momentum_rows:
-            pin.computeCentroidalMap(model, data, q)  # A_g, and the joint Jacobians
-            pin.computeCentroidalMomentumTimeVariation(model, data)  # A_g-dot v at qdd = 0
+        if self.momentum_rows or self.composite_inertia:
+            # A_g, the joint Jacobians, and the composite inertias (oYcrb)
+            pin.computeCentroidalMap(model, data, q)
+            if self.momentum_rows:
+                pin.computeCentroidalMomentumTimeVariation(model, data)  # A_g-dot v, qdd = 0
         else:
             pin.computeJointJacobians(model, data)
         if self._needs:
@@ -382,8 +427,16 @@ class Controller(NativeBackend):
         return v_model
 
     def _body_acceleration(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """The assumed body block of qdd where the body columns are fixed: zero (Eq. 9)."""
+        """The assumed body block of qdd where the body columns are fixed, at velocity ``v``.
+
+        ``v`` is the model's velocity (the body's is zero in the velocity ablation).
+        Here zero; the simplified controllers choose (``body_motion``, Eq. 9; Eq. 13).
+        """
         return self._zero[: self.nb]
+
+    def _indicator(self) -> float | None:
+        """The step's a-priori model-error indicator (the simplified controllers'), or None."""
+        return None
 
     def _constraint_rows(self) -> Rows | None:
         """Hard rows after the momentum rows (closure rows of a closed chain); none here."""
@@ -391,7 +444,7 @@ class Controller(NativeBackend):
 
     def _finish(self, force: np.ndarray, qdd: np.ndarray, eq: Equation) -> ControlResult:
         """The step's result from RNEA's generalized force (``self.data`` after RNEA)."""
-        return ControlResult(force, qdd, self.nb)
+        return ControlResult(force, qdd, self.nb, arm_inertia_ratio=self._indicator())
 
     # ---------------------------------------------------------------- inputs
     def _momentum_rate(self, momentum_rate: object) -> np.ndarray:

@@ -19,9 +19,10 @@ import numpy as np
 import pinocchio as pin
 
 from ffct.controllers.base import ControlResult
+from ffct.controllers.units import characteristic_length, row_scale
 from ffct.errors import TaskError
 from ffct.objects import CooperativeSystem
-from ffct.solve import COND_LIMIT, check_condition, lu_solve
+from ffct.solve import COND_LIMIT, Scaling, check_condition, saddle_solve
 
 #: Load-sharing rules for the part of the grasp wrenches the squeeze leaves free.
 LOAD_SHARING = ("min-torque", "equal")
@@ -129,6 +130,12 @@ class WrenchDistribution:
         self._origin = model.frames[system.object_frame_id].placement.translation.copy()
         self._hands = [(model.frames[f].parentJoint, model.frames[f].placement.translation.copy())
                        for f in system.hand_frame_ids]
+        # the KKT matrix made nondimensional (scale-free condition numbers): lambda's
+        # forces [N] by 1 / l against its moments [N m], the squeeze row [N] by l
+        # against the pin joints' torque rows [N m]
+        length = characteristic_length(model)
+        self._scaling = Scaling.symmetric(np.r_[row_scale(self._rows, length),
+                                                np.ones(self._pas.size), length])
 
     def _object_wrench(self, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
         """The object's inertial wrench (Newton-Euler) about its origin, world axes."""
@@ -184,20 +191,16 @@ class WrenchDistribution:
                 if r < 3:
                     xe[3:, k] = np.cross(arm, np.eye(3)[r])
             a, b = -2.0 * xe[self._wrows], _moved(w_obj, origin, mid)[self._wrows]
-        n = c + npas + 1
-        kkt, rhs = np.zeros((n, n)), np.zeros(n)
-        kkt[:c, :c] = a.T @ a
-        rhs[:c] = a.T @ b
-        kkt[c: c + npas, :c] = jc[:, self._pas].T  # the pin joint stays torque-free
-        kkt[:c, c: c + npas] = jc[:, self._pas]
-        rhs[c: c + npas] = force[self._pas]
         # squeeze: sign u . (f_carrier - f_closing) / 2, f_carrier - f_closing =
         # f_obj + 2 (E lambda)_linear
         e = np.where(rows < 3, sign * u[np.minimum(rows, 2)], 0.0)
-        kkt[n - 1, :c] = e
-        kkt[:c, n - 1] = e
-        rhs[n - 1] = self.squeeze - sign * 0.5 * (u @ w_obj[:3])
-        sol, cond = lu_solve(kkt, rhs)
+        constraints = np.empty((c, npas + 1))
+        constraints[:, :npas] = jc[:, self._pas]  # the pin joint stays torque-free
+        constraints[:, npas] = e
+        target = np.empty(npas + 1)
+        target[:npas] = force[self._pas]
+        target[npas] = self.squeeze - sign * 0.5 * (u @ w_obj[:3])
+        sol, cond = saddle_solve(a.T @ a, constraints, a.T @ b, target, self._scaling)
         if not cond <= self.cond_limit:
             check_condition(cond, self.cond_limit, self.what)
         lam = sol[:c]

@@ -21,10 +21,12 @@ def build(ctx: ReportContext) -> SectionOutput:
     elapsed = time.perf_counter() - float(ctx.results.get("started", time.perf_counter()))
     rows = [(k, f"{v:.2f}") for k, v in seconds.items()]
     versions = ", ".join(f"{k} {v}" for k, v in info["versions"].items())  # type: ignore[union-attr]
-    command = ctx.command or f"ffct reproduce --out {ctx.out}" + (" --fast" if ctx.fast else "")
+    command = ctx.command or (f"ffct reproduce --out {ctx.out}" + (" --fast" if ctx.fast else "")
+                              + (" --full" if ctx.full else "") + f" --seed {ctx.seed}")
     text = [
-        f"`{command}` (ffct {__version__}), executor: {ctx.executor!r}; {ctx.points} points "
-        "per sweep, "
+        f"`{command}` (ffct {__version__}), executor: {ctx.executor!r}; seed {ctx.seed} "
+        "(every random draw: Monte-Carlo samples, sensing noise, camera grid origins); "
+        f"{ctx.points} points per sweep, "
         f"{ctx.grid_step:g} deg configuration grid, {ctx.samples} Monte-Carlo samples. "
         f"Machine: {info['cpu']}, {info['cores']} cores, {platform.system()}; {versions}.",
         "",

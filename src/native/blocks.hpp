@@ -21,6 +21,11 @@ class RowsSolve {
   double solve(VectorRef x);
   /// "lu", "least-norm" or "kkt".
   const char* mode() const;
+  /// Factor the nondimensional matrix (equation.hpp, Scale): ``diag(r) A diag(s)`` for
+  /// the LU, ``diag(r) A`` for the least-norm Gram matrix (a column scaling would
+  /// change the norm minimized), ``S K S`` for the KKT matrix. The solution is the
+  /// same; the condition estimate is the scaled matrix's, as the Python reference's.
+  void set_scale(const Scale& scale);
 
   Matrix a;
   Vector b, x0, w;
@@ -33,6 +38,9 @@ class RowsSolve {
   LeastNormSolver ln_;
   Matrix kkt_;
   Vector rhs_, r_;
+  bool scaled_ = false;
+  Vector row_, column_, kkt_scale_, gram_diagonal_;
+  Matrix kkt_factors_;  ///< outer(kkt, kkt)
 };
 
 class BlockSolver {
@@ -66,6 +74,8 @@ class EliminatingBlock final : public BlockSolver {
   Vector xm_;
   SquareSolver lu_;
   RowsSolve reduced_;
+  bool body_scaled_ = false;
+  Vector body_row_, body_column_;
 };
 
 /// The dense elimination of a structured block, for its number of body columns.

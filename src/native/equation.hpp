@@ -23,6 +23,16 @@ struct RowGroup {
   std::vector<Index> support;  ///< sorted v columns the rows may be nonzero in
 };
 
+/// The constant diagonal scaling that makes a factored matrix nondimensional (the
+/// Python side's ``ffct.solve.dense.Scaling``): ``diag(row) A diag(column)``, and for
+/// the KKT matrix ``S K S`` with ``S = diag(kkt)``. Empty vectors: no scaling (the
+/// units' factors all agree). The solution is the same; the condition number judged is
+/// that of the scaled matrix, so that the singularity verdict does not depend on the
+/// units of mass and length.
+struct Scale {
+  std::vector<double> row, column, kkt;
+};
+
 /// Rows and free columns solved together, apart from the other blocks (the Python
 /// side's ``ffct.solve.equation.Block``).
 struct BlockLayout {
@@ -34,6 +44,9 @@ struct BlockLayout {
   Index eliminate = 0;
   bool unit_weights = true;          ///< every column has weight 1
   bool reduced_unit_weights = true;  ///< every column after the eliminated ones has weight 1
+  Scale scale;    ///< the block's rows (hard, then task) and columns, and its KKT matrix
+  Scale body;     ///< the eliminated body block (row, column)
+  Scale reduced;  ///< the reduced rows after the elimination
 };
 
 struct Equation {

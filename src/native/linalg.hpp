@@ -444,13 +444,15 @@ class LeastNormSolver {
  public:
   explicit LeastNormSolver(Index m = 0) : gram_(Matrix::Zero(m, m)), chol_(m), y_(m) {}
 
-  /// Factor ``G = A A^T + damping2 I``; returns ``sqrt(cond_1(G))`` (or a bound of it
+  /// Factor ``G = A A^T + damping2 I`` (``+ diag(diagonal)`` instead when given); returns ``sqrt(cond_1(G))`` (or a bound of it
   /// at most ``limit``, see GramSolver).
-  double factor(const ConstMatrixRef& a, double damping2, double limit = kInf) {
+  double factor(const ConstMatrixRef& a, double damping2, double limit = kInf,
+                const Vector* diagonal = nullptr) {
     if (!a.allFinite()) return kNaN;
     const Index m = a.rows(), n = a.cols();  // the lower triangle of A A^T + damping2 I
     for (Index j = 0; j < m; ++j)
-      for (Index i = j; i < m; ++i) gram_(i, j) = i == j ? damping2 : 0.0;
+      for (Index i = j; i < m; ++i)
+        gram_(i, j) = i == j ? (diagonal ? (*diagonal)[i] : damping2) : 0.0;
     for (Index k = 0; k < n; ++k) {
       const double* ak = a.data() + k * a.outerStride();
       for (Index j = 0; j < m; ++j) axpy_minus(&gram_(j, j), ak + j, -ak[j], m - j);

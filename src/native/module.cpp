@@ -69,7 +69,8 @@ struct PyStep {
     return input(extra, nextra, "extra", keep);
   }
 
-  /// (force, qdd, cond), and for a closed chain (..., grasp wrenches, squeeze, cond).
+  /// (force, qdd, cond, ratio), and for a closed chain (force, qdd, cond, grasp
+  /// wrenches, squeeze, wrench cond, ratio); ratio: the arm-inertia ratio (NaN: none).
   nb::tuple compute(nb::handle q, nb::handle v, nb::handle desired, nb::handle extra) {
     nb::object kq, kv, ka, ke;
     const double* pq = input(q, nq, "q", kq);
@@ -78,12 +79,15 @@ struct PyStep {
     const double* pe = extra_input(extra, ke);
     double *force, *qdd;
     nb::object f = output(1, &nv, &force), a = output(1, &nv, &qdd);
-    if (!step.cooperative()) return nb::make_tuple(f, a, step.compute(pq, pv, pa, pe, force, qdd));
+    if (!step.cooperative()) {
+      const double cond = step.compute(pq, pv, pa, pe, force, qdd);
+      return nb::make_tuple(f, a, cond, step.ratio());
+    }
     npy_intp dims[2] = {2, 6};
     double *wrenches, squeeze, wcond;
     nb::object w = output(2, dims, &wrenches);
     const double cond = step.compute(pq, pv, pa, pe, force, qdd, wrenches, &squeeze, &wcond);
-    return nb::make_tuple(f, a, cond, w, squeeze, wcond);
+    return nb::make_tuple(f, a, cond, w, squeeze, wcond, step.ratio());
   }
 
   double time_compute(nb::handle q, nb::handle v, nb::handle desired, nb::handle extra, long n) {
@@ -152,7 +156,15 @@ NB_MODULE(_native_ext, m) {
       .def_rw("columns", &BlockSpec::columns)
       .def_rw("eliminate", &BlockSpec::eliminate)
       .def_rw("unit_weights", &BlockSpec::unit_weights)
-      .def_rw("reduced_unit_weights", &BlockSpec::reduced_unit_weights);
+      .def_rw("reduced_unit_weights", &BlockSpec::reduced_unit_weights)
+      .def_rw("row_scale", &BlockSpec::row_scale)
+      .def_rw("column_scale", &BlockSpec::column_scale)
+      .def_rw("kkt_scale", &BlockSpec::kkt_scale)
+      .def_rw("body_row_scale", &BlockSpec::body_row_scale)
+      .def_rw("body_column_scale", &BlockSpec::body_column_scale)
+      .def_rw("reduced_row_scale", &BlockSpec::reduced_row_scale)
+      .def_rw("reduced_column_scale", &BlockSpec::reduced_column_scale)
+      .def_rw("reduced_kkt_scale", &BlockSpec::reduced_kkt_scale);
 
   nb::class_<WrenchSpec>(m, "WrenchSpec")
       .def(nb::init<>())
@@ -168,7 +180,8 @@ NB_MODULE(_native_ext, m) {
       .def_rw("hand_joints", &WrenchSpec::hand_joints)
       .def_rw("hand_points", &WrenchSpec::hand_points)
       .def_rw("equal_sharing", &WrenchSpec::equal_sharing)
-      .def_rw("squeeze", &WrenchSpec::squeeze);
+      .def_rw("squeeze", &WrenchSpec::squeeze)
+      .def_rw("scale", &WrenchSpec::scale);
 
   nb::class_<StepSpec>(m, "StepSpec")
       .def(nb::init<>())
@@ -190,7 +203,10 @@ NB_MODULE(_native_ext, m) {
       .def_rw("body_motion", &StepSpec::body_motion)
       .def_rw("extra", &StepSpec::extra)
       .def_rw("cond_limit", &StepSpec::cond_limit)
-      .def_rw("wrench", &StepSpec::wrench);
+      .def_rw("wrench", &StepSpec::wrench)
+      .def_rw("unit_blocks", &StepSpec::unit_blocks)
+      .def_rw("unit_tol", &StepSpec::unit_tol)
+      .def_rw("ratio_weights", &StepSpec::ratio_weights);
 
   nb::class_<PyStep>(m, "Step")
       .def(nb::init<nb::handle, const StepSpec&>(), nb::arg("model"), nb::arg("spec"))

@@ -112,6 +112,43 @@ RowsSolve::RowsSolve(Index nh, Index m, Index n, double damping2, bool unit_weig
   }
 }
 
+namespace {
+
+Vector as_vector(const std::vector<double>& v) {
+  return Eigen::Map<const Vector>(v.data(), static_cast<Index>(v.size()));
+}
+
+}  // namespace
+
+void RowsSolve::set_scale(const Scale& scale) {
+  const Index rows = a.rows(), n = n_;
+  scaled_ = false;
+  switch (mode_) {
+    case Mode::kSquare:
+      if (scale.row.empty()) return;
+      if (static_cast<Index>(scale.row.size()) != rows ||
+          static_cast<Index>(scale.column.size()) != n)
+        throw std::invalid_argument("block scale: wrong number of factors");
+      row_ = as_vector(scale.row);
+      column_ = as_vector(scale.column);
+      break;
+    case Mode::kLeastNorm:
+      if (scale.row.empty()) return;
+      if (static_cast<Index>(scale.row.size()) != rows)
+        throw std::invalid_argument("block scale: wrong number of row factors");
+      row_ = as_vector(scale.row);
+      gram_diagonal_ = damping2_ * row_.cwiseProduct(row_);
+      break;
+    default:
+      if (scale.kkt.empty()) return;
+      if (static_cast<Index>(scale.kkt.size()) != kkt_.rows())
+        throw std::invalid_argument("block scale: wrong number of KKT factors");
+      kkt_scale_ = as_vector(scale.kkt);
+      kkt_factors_ = kkt_scale_ * kkt_scale_.transpose();
+  }
+  scaled_ = true;
+}
+
 const char* RowsSolve::mode() const {
   return mode_ == Mode::kSquare ? "lu" : mode_ == Mode::kLeastNorm ? "least-norm" : "kkt";
 }
@@ -120,14 +157,23 @@ double RowsSolve::solve(VectorRef x) {
   double cond;
   switch (mode_) {
     case Mode::kSquare:
+      if (scaled_) {  // diag(r) A diag(s) y = diag(r) b, x = diag(s) y
+        a = row_.asDiagonal() * a * column_.asDiagonal();
+        b.array() *= row_.array();
+      }
       cond = lu_.factor(a, limit_);
       x = b;
       lu_.solve_in_place(x);
+      if (scaled_) x.array() *= column_.array();
       break;
     case Mode::kLeastNorm:
       r_ = b;
       r_.noalias() -= a * x0;
-      cond = ln_.factor(a, damping2_, limit_);
+      if (scaled_) {  // x = (R A)^T (R A A^T R + damping2 R^2)^-1 R r: the same x
+        a = row_.asDiagonal() * a;
+        r_.array() *= row_.array();
+      }
+      cond = ln_.factor(a, damping2_, limit_, scaled_ ? &gram_diagonal_ : nullptr);
       ln_.solve(a, r_, x);
       x += x0;
       break;
@@ -138,12 +184,17 @@ double RowsSolve::solve(VectorRef x) {
       kkt_.topRightCorner(n_, rows) = a.transpose();
       rhs_.head(n_) = w.cwiseProduct(x0);
       rhs_.tail(rows) = b;
+      if (scaled_) {  // S K S (S^-1 z) = S rhs
+        for (Index i = n_ + nh_; i < kkt_.rows(); ++i) kkt_(i, i) = -damping2_;
+        kkt_.array() *= kkt_factors_.array();
+        rhs_.array() *= kkt_scale_.array();
+      }
       cond = lu_.factor(kkt_, limit_);
       lu_.solve_in_place(rhs_);
       x = rhs_.head(n_);
+      if (scaled_) x.array() *= kkt_scale_.head(n_).array();
     }
   }
-  (void)nh_;
   return cond;
 }
 
@@ -157,6 +208,7 @@ class DenseBlock final : public BlockSolver {
                              eq.damping2, layout.unit_weights, limit),
         x_(layout.columns.size()) {
     for (size_t j = 0; j < layout.columns.size(); ++j) rs_.w[j] = eq.weight[layout.columns[j]];
+    rs_.set_scale(layout.scale);
   }
 
   double solve(const Equation& eq, VectorRef qdd) override {
@@ -203,6 +255,15 @@ EliminatingBlock<NB>::EliminatingBlock(const Equation& eq, const BlockLayout& la
   xm_ = Vector(n - nb_);
   lu_ = SquareSolver(nb_);
   for (Index j = 0; j < n - nb_; ++j) reduced_.w[j] = eq.weight[rest_cols_[j]];
+  reduced_.set_scale(layout.reduced);
+  if (!layout.body.row.empty()) {
+    if (static_cast<Index>(layout.body.row.size()) != nb_ ||
+        static_cast<Index>(layout.body.column.size()) != nb_)
+      throw std::invalid_argument("body scale: wrong number of factors");
+    body_scaled_ = true;
+    body_row_ = as_vector(layout.body.row);
+    body_column_ = as_vector(layout.body.column);
+  }
 }
 
 template <int NB>
@@ -212,8 +273,13 @@ double EliminatingBlock<NB>::solve(const Equation& eq, VectorRef qdd) {
   gather(eq.H, body_rows_, body_cols_, hb_);
   gather(eq.H, body_rows_, rest_cols_, x_.leftCols(nr));
   for (Index i = 0; i < nb_; ++i) x_(i, nr) = eq.h[body_rows_[i]];
+  if (body_scaled_) {  // H_b^-1 = diag(s) (diag(r) H_b diag(s))^-1 diag(r)
+    hb_ = body_row_.asDiagonal() * hb_ * body_column_.asDiagonal();
+    x_ = body_row_.asDiagonal() * x_;
+  }
   const double cond_b = lu_.factor(hb_, limit_);
   lu_.solve_in_place(x_);
+  if (body_scaled_) x_ = body_column_.asDiagonal() * x_;
   // the generalized Jacobian J* = J_m - J_b X_m (and the other hard rows alike),
   // t* = t - J_b X_h
   Matrix& a = reduced_.a;
@@ -244,6 +310,87 @@ std::unique_ptr<BlockSolver> make_eliminating_block(const Equation& eq, const Bl
   if (layout.eliminate == 3) return std::make_unique<EliminatingBlock<3>>(eq, layout, limit);
   return std::make_unique<EliminatingBlock<Eigen::Dynamic>>(eq, layout, limit);
 }
+
+// ---------------------------------------------------------------- by arms, scaled
+
+namespace {
+
+bool uniform(const std::vector<double>& v, size_t from = 0) {
+  for (size_t i = from; i < v.size(); ++i)
+    if (v[i] != v[from]) return false;
+  return true;
+}
+
+/// The hub (hub.cpp) on the nondimensional Equation: rows ``diag(r) [H; J] diag(s)``,
+/// right-hand sides ``diag(r) [h; t]``, posture target ``x0 / s``, solved for
+/// ``y = x / s``. Its body block is then ``diag(r_b) H_b diag(s_b)`` and its reduced rows
+/// ``diag(r) J* diag(s_m)``: with uniform joint factors ``s_m`` (the least norm in y is
+/// then the one in x) and undamped or unit task factors, the reference's scaled
+/// matrices, so the hub's bounds are bounds of the reference's estimates.
+class ScaledHub final : public BlockSolver {
+ public:
+  ScaledHub(const Equation& eq, const BlockLayout& layout, double limit, bool force)
+      : layout_(layout), scaled_(eq) {
+    const Index nh = layout.hard.size();
+    row_h_ = Vector::Ones(eq.n_hard());
+    row_t_ = Vector::Ones(eq.n_task());
+    column_ = Vector::Ones(eq.nv);
+    for (Index i = 0; i < nh; ++i) row_h_[layout.hard[i]] = layout.scale.row[i];
+    for (size_t i = 0; i < layout.task.size(); ++i)
+      row_t_[layout.task[i]] = layout.scale.row[nh + i];
+    for (size_t j = 0; j < layout.columns.size(); ++j)
+      column_[layout.columns[j]] = layout.scale.column[j];
+    BlockLayout plain = layout;
+    plain.scale = plain.body = plain.reduced = Scale{};
+    inner_ = make_hub_block(scaled_, plain, limit, force);
+    y_ = Vector::Zero(eq.nv);
+  }
+
+  bool ok() const { return inner_ != nullptr; }
+
+  double solve(const Equation& eq, VectorRef qdd) override {
+    for (Index i : layout_.hard) {
+      scaled_.H.row(i) = row_h_[i] * eq.H.row(i).cwiseProduct(column_.transpose());
+      scaled_.h[i] = row_h_[i] * eq.h[i];
+    }
+    for (Index i : layout_.task) {
+      scaled_.J.row(i) = row_t_[i] * eq.J.row(i).cwiseProduct(column_.transpose());
+      scaled_.t[i] = row_t_[i] * eq.t[i];
+    }
+    for (Index c : layout_.columns) scaled_.x0[c] = eq.x0[c] / column_[c];
+    const double cond = inner_->solve(scaled_, y_);
+    for (Index c : layout_.columns) qdd[c] = column_[c] * y_[c];
+    return cond;
+  }
+
+  std::string name() const override { return inner_->name(); }
+  long fallbacks() const override { return inner_->fallbacks(); }
+
+ private:
+  BlockLayout layout_;
+  Equation scaled_;
+  Vector row_h_, row_t_, column_, y_;
+  std::unique_ptr<BlockSolver> inner_;
+};
+
+/// The block by arms, on the scaled Equation where it needs one; nullptr when the
+/// arms do not split (hub.cpp) or the scaling would change its solution or bounds.
+std::unique_ptr<BlockSolver> make_by_arms(const Equation& eq, const BlockLayout& layout,
+                                          double limit, bool force) {
+  if (!layout.body.row.empty() && layout.scale.row.empty())
+    throw std::invalid_argument("a body scale without the block's scale");
+  if (layout.scale.row.empty()) return make_hub_block(eq, layout, limit, force);
+  const size_t nb = layout.eliminate, nh = layout.hard.size();
+  if (!uniform(layout.scale.column, nb)) return nullptr;  // prismatic joints: dense
+  if (eq.damping2 != 0.0)
+    for (size_t i = nh; i < layout.scale.row.size(); ++i)
+      if (layout.scale.row[i] != 1.0) return nullptr;
+  auto hub = std::make_unique<ScaledHub>(eq, layout, limit, force);
+  if (!hub->ok()) return nullptr;
+  return hub;
+}
+
+}  // namespace
 
 // ---------------------------------------------------------------- the whole Equation
 
@@ -307,7 +454,7 @@ std::unique_ptr<Solver> make_solver(const Equation& eq, const std::vector<BlockL
       if (c < 0 || c >= eq.nv) throw std::invalid_argument("block column out of range");
     if (structured && layout.eliminate > 0) {
       std::unique_ptr<BlockSolver> hub;
-      if (method != "eliminate") hub = make_hub_block(eq, layout, limit, method == "hub");
+      if (method != "eliminate") hub = make_by_arms(eq, layout, limit, method == "hub");
       out.push_back(hub ? std::move(hub) : make_eliminating_block(eq, layout, limit));
     } else {
       out.push_back(std::make_unique<DenseBlock>(eq, layout, limit));

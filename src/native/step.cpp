@@ -262,6 +262,9 @@ struct Step::Impl {
   enum class BodyMotion { kConstantTwist, kZero, kFreeDrift, kGiven } motion;
   Vector q, v, v_model, zero, x_ref, qdd, drift, q_ref;
   Eigen::Matrix<double, 6, 6> body_inertia;
+  Eigen::Matrix<double, 6, 6> ratio_weights;  ///< K of the arm-inertia ratio
+  bool has_ratio = false;
+  double last_ratio = kNaN;
   Eigen::Map<const Vector> map(const double* p, Index n) const { return {p, n}; }
 
   Impl(const Model& m, const StepSpec& s)
@@ -295,7 +298,11 @@ struct Step::Impl {
     std::vector<BlockLayout> layouts;
     for (const BlockSpec& b : s.blocks)
       layouts.push_back(BlockLayout{as_index(b.hard), as_index(b.task), as_index(b.columns),
-                                    b.eliminate, b.unit_weights, b.reduced_unit_weights});
+                                    b.eliminate, b.unit_weights, b.reduced_unit_weights,
+                                    Scale{b.row_scale, b.column_scale, b.kkt_scale},
+                                    Scale{b.body_row_scale, b.body_column_scale, {}},
+                                    Scale{b.reduced_row_scale, b.reduced_column_scale,
+                                          b.reduced_kkt_scale}});
     solver = make_solver(*eq, layouts, as_index(s.unused), s.structured, s.method, s.cond_limit);
 
     if (s.body_motion == "constant-twist") motion = BodyMotion::kConstantTwist;
@@ -305,13 +312,26 @@ struct Step::Impl {
     else
       throw std::invalid_argument("unknown body motion '" + s.body_motion +
                                   "'; motions are: constant-twist, zero, free-drift, given");
-    if (motion != BodyMotion::kConstantTwist && nb != 6 && nb != 3)
+    if (motion != BodyMotion::kConstantTwist && nb != 0 && nb != 6 && nb != 3)
       throw std::invalid_argument("body motion '" + s.body_motion + "' needs a free-flyer or "
                                   "planar body");
     if (motion == BodyMotion::kFreeDrift) {
       if (s.body_joint <= 0 || s.body_joint >= static_cast<long>(model.njoints))
         throw std::invalid_argument("body_joint out of range");
       body_inertia = model.inertias[s.body_joint].matrix();
+    }
+    if (s.unit_blocks.size() % 2)
+      throw std::invalid_argument("unit_blocks: (start, stop) pairs");
+    for (long i : s.unit_blocks)
+      if (i < 0 || i > static_cast<long>(model.nq))
+        throw std::invalid_argument("unit_blocks out of range");
+    if (!s.ratio_weights.empty()) {
+      if (s.ratio_weights.size() != 36) throw std::invalid_argument("ratio_weights: 6x6");
+      if (s.body_joint <= 0 || s.body_joint >= static_cast<long>(model.njoints))
+        throw std::invalid_argument("body_joint out of range");
+      for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 6; ++j) ratio_weights(i, j) = s.ratio_weights[6 * i + j];
+      has_ratio = true;
     }
     rate_input = s.extra == "momentum_rate";
     accel_input = s.extra == "body_accel";
@@ -470,6 +490,18 @@ struct Step::Impl {
     }
   }
 
+  /// ``<K, Y_b> - body_nv``, ``Y_b`` the composite inertia of the body joint's subtree
+  /// (everything it carries locked rigid) about the body frame, from the placements.
+  double arm_inertia_ratio() const {
+    const auto joint = static_cast<pinocchio::JointIndex>(spec.body_joint);
+    const pinocchio::SE3& body = data.oMi[joint];
+    pinocchio::Inertia composite = model.inertias[joint];
+    for (pinocchio::JointIndex i : model.subtrees[joint])
+      if (i != joint) composite += body.actInv(data.oMi[i]).act(model.inertias[i]);
+    return (ratio_weights.array() * composite.matrix().array()).sum() -
+           static_cast<double>(nb);
+  }
+
   /// Posture objective on the joint columns, x0 = kp difference(q, q_ref) - kv v.
   void posture(const Vector& q_, const Vector& vm) {
     eq->x0 = vm * -spec.kv;
@@ -496,6 +528,12 @@ struct Step::Impl {
     lap(-1);
     q = map(q_, model.nq);
     v = map(v_, model.nv);
+    // a non-unit quaternion or (cos, sin) pair silently scales the rotation it stands for
+    for (size_t k = 0; k < spec.unit_blocks.size(); k += 2) {
+      const Index start = spec.unit_blocks[k], size = spec.unit_blocks[k + 1] - start;
+      if (!(std::abs(q.segment(start, size).norm() - 1.0) <= spec.unit_tol))
+        throw std::invalid_argument("q: a unit-norm block is not of unit norm");
+    }
     const Vector* vm = &v;
     if (spec.neglect_body_velocity) {  // the ablation: the body taken at rest
       v_model = v;
@@ -503,10 +541,11 @@ struct Step::Impl {
       vm = &v_model;
     }
     kinematics(q, *vm);
+    if (has_ratio) last_ratio = arm_inertia_ratio();
     lap(0);
     write_rows(desired, rate_input ? extra : nullptr);
     if (!eq->fixed_columns.empty())  // Eq. (9) an assumed body acceleration, Eq. (13) a known one
-      body_motion(v, accel_input ? extra : nullptr);
+      body_motion(*vm, accel_input ? extra : nullptr);  // the model's velocity
     posture(q, *vm);
     lap(1);
     const double cond = solver->solve(*eq, qdd);
@@ -548,6 +587,7 @@ long Step::extra_dim() const { return impl_->extra_dim; }
 bool Step::cooperative() const { return impl_->wrench != nullptr; }
 std::string Step::solver() const { return impl_->solver->name(); }
 long Step::fallbacks() const { return impl_->solver->fallbacks(); }
+double Step::ratio() const { return impl_->last_ratio; }
 
 double Step::compute(const double* q, const double* v, const double* desired, const double* extra,
                      double* force, double* qdd, double* wrenches, double* squeeze,
@@ -594,9 +634,9 @@ double Step::time_floor(const double* q_, const double* v_, long n) {
   const auto t0 = std::chrono::steady_clock::now();
   for (long i = 0; i < n; ++i) {  // the Python reference's calls (Controller._kinematics, ...)
     pinocchio::forwardKinematics(m, d, q, v, a);
-    if (momentum) {
+    if (momentum || s.has_ratio) {  // the reference reads oYcrb for its indicator
       pinocchio::computeCentroidalMap(m, d, q);
-      pinocchio::computeCentroidalMomentumTimeVariation(m, d);
+      if (momentum) pinocchio::computeCentroidalMomentumTimeVariation(m, d);
     } else {
       pinocchio::computeJointJacobians(m, d);
     }

@@ -27,6 +27,9 @@ struct BlockSpec {
   std::vector<long> hard, task, columns;
   long eliminate = 0;
   bool unit_weights = true, reduced_unit_weights = true;
+  /// The Python Block's scalings (ffct.solve.dense.Scaling factors; empty: none).
+  std::vector<double> row_scale, column_scale, kkt_scale, body_row_scale, body_column_scale,
+      reduced_row_scale, reduced_column_scale, reduced_kkt_scale;
 };
 
 /// Which rows and which columns (CORE_SPEC.md, "Controllers"), as the Python
@@ -55,6 +58,14 @@ struct StepSpec {
   /// target) or "body_accel" (the fixed columns' accelerations, replacing body_motion).
   std::string extra = "none";
   double cond_limit = 1e8;  ///< the controller's (the hub solver's verdicts)
+  /// q's unit-norm blocks (start, stop) pairs flattened: a quaternion or a planar
+  /// (cos, sin) pair whose norm is off 1 by more than unit_tol makes compute() throw.
+  std::vector<long> unit_blocks;
+  double unit_tol = 1e-6;
+  /// The simplified controllers' arm-inertia ratio: ``<K, Y_b(q)> - body_nv`` with Y_b
+  /// the composite inertia of the body's subtree about the body frame; ``K`` 6x6
+  /// row-major (empty: not computed, NaN returned).
+  std::vector<double> ratio_weights;
   WrenchSpec wrench;        ///< cooperative controllers: the grasp-wrench distribution
 };
 
@@ -84,6 +95,8 @@ class Step {
   double compute(const double* q, const double* v, const double* desired, const double* extra,
                  double* force, double* qdd, double* wrenches = nullptr,
                  double* squeeze = nullptr, double* wrench_cond = nullptr);
+  /// The arm-inertia ratio of the last compute() (NaN when the spec has no weights).
+  double ratio() const;
 
   // Benchmarks: mean seconds per call over n calls, timed in C++ (no Python in between).
   double time_compute(const double* q, const double* v, const double* desired,

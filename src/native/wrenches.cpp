@@ -39,6 +39,12 @@ WrenchDistribution::WrenchDistribution(const WrenchSpec& spec, Index nv, double 
   rhs_ = Vector::Zero(n);
   lam_ = Vector(c);
   lu_ = SquareSolver(n);
+  if (!spec.scale.empty()) {
+    if (static_cast<Index>(spec.scale.size()) != n)
+      throw std::invalid_argument("wrench distribution: wrong number of scale factors");
+    scale_ = Eigen::Map<const Vector>(spec.scale.data(), n);
+    factors_ = scale_ * scale_.transpose();
+  }
 }
 
 double WrenchDistribution::apply(const WrenchState& s, const ConstMatrixRef& jc, VectorRef force,
@@ -100,8 +106,14 @@ double WrenchDistribution::apply(const WrenchState& s, const ConstMatrixRef& jc,
     kkt_(k, n - 1) = e;
   }
   rhs_[n - 1] = spec_.squeeze - sign * 0.5 * u.dot(w_obj.head<3>());
+  const bool scaled = scale_.size() > 0;
+  if (scaled) {  // S K S (S^-1 z) = S rhs
+    kkt_.array() *= factors_.array();
+    rhs_.array() *= scale_.array();
+  }
   const double cond = lu_.factor(kkt_, limit_);
   lu_.solve_in_place(rhs_);
+  if (scaled) rhs_.array() *= scale_.array();
   lam_ = rhs_.head(c);
   force.noalias() -= jc.transpose() * lam_;
   Vector6 w_cl = Vector6::Zero();

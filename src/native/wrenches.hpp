@@ -33,6 +33,9 @@ struct WrenchSpec {
   std::vector<double> hand_points;   ///< each grasp point in its joint frame (2 x 3)
   bool equal_sharing = false;        ///< "equal" (else "min-torque")
   double squeeze = 0.0;              ///< squeeze setpoint [N]
+  /// The KKT matrix's symmetric nondimensional scaling (empty: none), the Python
+  /// side's WrenchDistribution._scaling factors: the condition estimate is S K S's.
+  std::vector<double> scale;
 };
 
 /// This step's kinematics the distribution reads (world frame; the object joint's
@@ -61,6 +64,8 @@ class WrenchDistribution {
   Matrix a_, kkt_;
   Vector b_, rhs_, lam_;
   SquareSolver lu_;
+  Vector scale_;     ///< empty: unscaled
+  Matrix factors_;   ///< outer(scale, scale)
   double limit_;
 };
 
