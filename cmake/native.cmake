@@ -59,14 +59,18 @@ print(numpy.get_include())
   set(CMAKE_CXX_STANDARD 17)
   set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
-  # Three translation units: only step.cpp includes Pinocchio (about 50 s to compile);
+  # Five translation units: only step.cpp includes Pinocchio (about 50 s to compile);
   # the solvers need Eigen only and the bindings nanobind and numpy only.
   nanobind_add_module(_native_ext NB_STATIC NOMINSIZE
-    src/native/module.cpp src/native/step.cpp src/native/solve.cpp)
+    src/native/module.cpp src/native/step.cpp src/native/solve.cpp
+    src/native/hub.cpp src/native/wrenches.cpp)
   target_include_directories(_native_ext PRIVATE src/native "${_numpy_include}")
   target_link_libraries(_native_ext PRIVATE pinocchio::pinocchio_default
                         Boost::python)
-  target_compile_definitions(_native_ext PRIVATE FFCT_PINOCCHIO_VERSION="${_pin_version}")
+  # small products (a 6 x 7 arm block, a 12 x 14 generalized Jacobian) coefficient-wise, not
+  # through the packing GEMM kernel, which costs more than the arithmetic at these sizes
+  target_compile_definitions(_native_ext PRIVATE FFCT_PINOCCHIO_VERSION="${_pin_version}"
+                             EIGEN_GEMM_TO_COEFFBASED_THRESHOLD=64)
   # At run time libpinocchio and libboost_python are those of the installed cmeel prefix,
   # a sibling of the ffct package in site-packages (wheel and editable installs alike).
   set_target_properties(_native_ext PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")

@@ -425,7 +425,7 @@ def test_cooperative_verdicts_do_not_depend_on_length_units(robot_name, monkeypa
         system = CooperativeSystem.grasping(robot, box, q)
         conds = []
         for cls in (CooperativeFullOrderController, CooperativeSimplifiedController):
-            ctrl = cls(system)
+            ctrl = cls(system, backend="python")  # the reference's saddle solve, recorded
             seen.clear()
             ctrl.compute(system.q_grasp, np.zeros(system.nv), np.zeros(ctrl.task_dim))
             conds += [ctrl.solve(ctrl.equation(system.q_grasp, np.zeros(system.nv),

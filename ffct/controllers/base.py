@@ -20,7 +20,12 @@ A controller is only a choice of rows and columns, made in one place,
 
 Cooperative controllers add closure rows to the hard rows (``Controller._constraint_rows``)
 and distribute the grasp wrenches after RNEA (``Controller._finish``). The QP path (limits)
-solves the same Equation. Bad input becomes :class:`~ffct.errors.ConfigurationError`
+solves the same Equation.
+
+Two backends compute the same step (``backend=``, :attr:`Controller.backend`): the
+Python reference above, and by default, when it is available and the controller is
+made only of what it knows, the compiled step (:mod:`ffct._native`: the same rows,
+rule and blocks in one C++ call). Bad input becomes :class:`~ffct.errors.ConfigurationError`
 without checks on the happy path: Pinocchio checks sizes, and a non-finite input shows
 up as a NaN condition number, which triggers the diagnosis. The one check made at
 every step is the norm of q's unit blocks (a quaternion, a planar (cos, sin) pair):
@@ -36,6 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
+from ffct.controllers.backend import NativeBackend
 from ffct.controllers.options import Limits, Posture, limit_bounds
 from ffct.controllers.units import (
     characteristic_length,
@@ -143,7 +149,7 @@ def _frozen_zeros(n: int) -> np.ndarray:
     return z
 
 
-class Controller:
+class Controller(NativeBackend):
     """Computed-torque controller: ``compute(q, v, desired_accel) -> ControlResult``.
 
     This base is the fixed-base form (task rows over every column, Eqs. 1-5);
@@ -162,9 +168,12 @@ class Controller:
             of the nondimensional matrix: free of the units of mass and length, see
             :mod:`ffct.solve.dense`).
         limits: Joint acceleration and torque limits (solved as a QP).
+        backend: "auto" (the compiled step when available and applicable, else the
+            Python reference), "native" (required) or "python" (:mod:`ffct._native`).
 
     Raises:
-        TaskError: Invalid or over-determined tasks, or bad options.
+        TaskError: Invalid or over-determined tasks, bad options, or a backend that
+            is unknown or not possible.
     """
 
     #: Short name used by the CLI and reports.
@@ -190,7 +199,7 @@ class Controller:
 
     def __init__(self, robot: Robot, tasks: Sequence[Task] | Task, *, damping: float = 0.0,
                  posture: Posture | None = None, cond_limit: float = COND_LIMIT,
-                 limits: Limits | None = None) -> None:
+                 limits: Limits | None = None, backend: str = "auto") -> None:
         if not isinstance(robot, Robot):
             raise TaskError(f"expected an ffct.Robot, got {type(robot).__name__}")
         if not (math.isfinite(damping) and damping >= 0.0):
@@ -226,6 +235,7 @@ class Controller:
             self._qp_bounds = limit_bounds(robot, limits)
         self._check_tasks()
         self._setup()
+        self._attach_backend(backend)
 
     def _check_tasks(self) -> None:
         """Raise :class:`~ffct.errors.TaskError` for a task set this controller cannot solve."""
@@ -303,6 +313,8 @@ class Controller:
             a = self._desired_array(a)
         if inputs:
             self._check_inputs(inputs)
+        if self._step is not None:
+            return self._compute_native(q, v, a, inputs)
         try:
             if type(q) is not np.ndarray or q.dtype is not _F64:
                 q = np.asarray(q, dtype=float)
@@ -328,6 +340,14 @@ class Controller:
             lines = str(exc).strip().splitlines() or [type(exc).__name__]
             raise ConfigurationError("inputs", lines[0]) from None
         return self._finish(force, qdd, eq)
+
+    def _finish_native(self, out: tuple) -> ControlResult:
+        """The result from the compiled step's ``(force, qdd, cond, ratio)``."""
+        return ControlResult(out[0], out[1], self.nb, arm_inertia_ratio=self._native_ratio(out[3]))
+
+    def _native_ratio(self, value: float) -> float | None:
+        """The indicator from the compiled step's value (:meth:`_indicator`): none here."""
+        return None
 
     def equation(self, q: np.ndarray, v: np.ndarray, desired: np.ndarray,
                  momentum_rate: np.ndarray | None = None,

@@ -42,7 +42,7 @@ from ffct.controllers.simplified import SimplifiedController
 from ffct.controllers.wrenches import LOAD_SHARING, CooperativeResult, WrenchDistribution
 from ffct.errors import TaskError
 from ffct.objects import CooperativeSystem
-from ffct.solve import COND_LIMIT, Equation
+from ffct.solve import COND_LIMIT, Equation, check_condition
 from ffct.tasks import LWA, TASK_ROWS, EndpointTask, Rows, row_index
 
 __all__ = [
@@ -125,6 +125,14 @@ class ClosedChain:
         return CooperativeResult(force, qdd, self.nb, grasp, squeeze, self.system.actuated_v,
                                  arm_inertia_ratio=self._indicator())  # type: ignore[attr-defined]
 
+    def _finish_native(self, out: tuple) -> CooperativeResult:
+        force, qdd, _, grasp, squeeze, cond, ratio = out  # the wrenches distributed too
+        w = self.wrenches
+        if not cond <= w.cond_limit:
+            check_condition(cond, w.cond_limit, w.what)
+        return CooperativeResult(force, qdd, self.nb, grasp, squeeze, self.system.actuated_v,
+                                 arm_inertia_ratio=self._native_ratio(ratio))  # type: ignore[attr-defined]
+
 
 class CooperativeFullOrderController(ClosedChain, FullOrderController):
     """Full-order cooperative CT controller: momentum, closure and object rows.
@@ -147,6 +155,7 @@ class CooperativeFullOrderController(ClosedChain, FullOrderController):
         damping: Damped least squares on the object rows (the closure stays exact).
         posture: Secondary objective for redundant systems (joint and pin columns).
         cond_limit: Largest accepted condition number.
+        backend: See :class:`~ffct.controllers.base.Controller`.
 
     Raises:
         TaskError: Not a cooperative system, an over-determined equation, or bad
@@ -158,12 +167,13 @@ class CooperativeFullOrderController(ClosedChain, FullOrderController):
     def __init__(self, system: CooperativeSystem, kind: str | None = None, *,
                  load_sharing: str = "min-torque", squeeze: float = 0.0,
                  method: str = "augmented", damping: float = 0.0,
-                 posture: Posture | None = None, cond_limit: float = COND_LIMIT) -> None:
+                 posture: Posture | None = None, cond_limit: float = COND_LIMIT,
+                 backend: str = "auto") -> None:
         kind = _check_system(system, kind, True, "cooperative full-order")
         self._closed_chain(system, load_sharing, squeeze, cond_limit, self.name)
         super().__init__(system.assembly, [EndpointTask(system.object_frame, kind)],
                          method=method, damping=damping, posture=posture,
-                         cond_limit=cond_limit)
+                         cond_limit=cond_limit, backend=backend)
 
 
 class CooperativeSimplifiedController(ClosedChain, SimplifiedController):
@@ -186,6 +196,7 @@ class CooperativeSimplifiedController(ClosedChain, SimplifiedController):
         damping: Damped least squares on the object rows (the closure stays exact).
         posture: Secondary objective for redundant systems.
         cond_limit: Largest accepted condition number.
+        backend: See :class:`~ffct.controllers.base.Controller`.
 
     Raises:
         TaskError: Not a cooperative system, an over-determined equation, or bad
@@ -198,12 +209,13 @@ class CooperativeSimplifiedController(ClosedChain, SimplifiedController):
     def __init__(self, system: CooperativeSystem, kind: str | None = None, *,
                  load_sharing: str = "min-torque", squeeze: float = 0.0,
                  body_motion: str = DEFAULT_BODY_MOTION, damping: float = 0.0,
-                 posture: Posture | None = None, cond_limit: float = COND_LIMIT) -> None:
+                 posture: Posture | None = None, cond_limit: float = COND_LIMIT,
+                 backend: str = "auto") -> None:
         kind = _check_system(system, kind, False, "cooperative simplified")
         self._closed_chain(system, load_sharing, squeeze, cond_limit, self.name)
         super().__init__(system.assembly, [EndpointTask(system.object_frame, kind)],
                          body_motion=body_motion, split_arms=False, damping=damping,
-                         posture=posture, cond_limit=cond_limit)
+                         posture=posture, cond_limit=cond_limit, backend=backend)
 
 
 #: The cooperative controllers by the names reports use.

@@ -99,7 +99,13 @@ class ArmInertiaRatio:
         body = select.T @ spatial @ select
         # trace(Y_b^-1 S^T M S) = sum(K * M) with K = S Y_b^-1 S^T (symmetric)
         self._weights = select @ np.linalg.inv(body) @ select.T
+        self._weights.setflags(write=False)
         self._nb = float(nb)
+
+    @property
+    def weights(self) -> np.ndarray:
+        """``K = S Y_b^-1 S^T`` (6, 6): ``rho_tr = <K, Y(q)> - body_nv`` (read-only)."""
+        return self._weights
 
     def __call__(self, data: pin.Data) -> float:
         """``rho_tr`` from ``data`` after ``pin.computeCentroidalMap`` (``oYcrb``, ``oMi``)."""
@@ -152,7 +158,7 @@ class SimplifiedController(Controller):
             ``"free-drift"`` (the body's own torque-free motion) or
             ``"constant-twist"`` (the body twist constant in body axes, an ablation).
         split_arms: Solve independent arms separately (default True, as the paper).
-        damping, posture, cond_limit, limits: See
+        damping, posture, cond_limit, limits, backend: See
             :class:`~ffct.controllers.base.Controller`.
 
     ``compute(..., body_accel=...)`` takes a known body acceleration for one step
@@ -173,7 +179,8 @@ class SimplifiedController(Controller):
     def __init__(self, robot: Robot, tasks: Sequence[Task] | Task, *,
                  body_motion: str = DEFAULT_BODY_MOTION, split_arms: bool = True,
                  damping: float = 0.0, posture: Posture | None = None,
-                 cond_limit: float = COND_LIMIT, limits: Limits | None = None) -> None:
+                 cond_limit: float = COND_LIMIT, limits: Limits | None = None,
+                 backend: str = "auto") -> None:
         self.split_arms = bool(split_arms)
         self._ratio: ArmInertiaRatio | None = None
         if isinstance(robot, Robot):  # (else the base class raises the error)
@@ -183,7 +190,7 @@ class SimplifiedController(Controller):
         self.composite_inertia = self._ratio is not None
         self._warned = False
         super().__init__(robot, tasks, damping=damping, posture=posture, cond_limit=cond_limit,
-                         limits=limits)
+                         limits=limits, backend=backend)
         self.blocks = self.structure.blocks
 
     def _check_tasks(self) -> None:
@@ -205,7 +212,14 @@ class SimplifiedController(Controller):
         """:class:`ArmInertiaRatio` at this step, and the warning the first time it is large."""
         if self._ratio is None:
             return None
-        ratio = self._ratio(self.data)
+        return self._judged(self._ratio(self.data))
+
+    def _native_ratio(self, value: float) -> float | None:
+        """The compiled step's indicator (it computes the same sum), judged alike."""
+        return None if self._ratio is None else self._judged(value)
+
+    def _judged(self, ratio: float) -> float:
+        """``ratio``, with the warning the first time it is large."""
         if ratio > ARM_INERTIA_WARNING and not self._warned:
             self._warned = True
             warnings.warn(ModelErrorWarning(
@@ -242,15 +256,20 @@ class KnownBodyAccelerationController(SimplifiedController):
     def __init__(self, robot: Robot, tasks: Sequence[Task] | Task,
                  body_accel: np.ndarray | None = None, *, split_arms: bool = True,
                  damping: float = 0.0, posture: Posture | None = None,
-                 cond_limit: float = COND_LIMIT, limits: Limits | None = None) -> None:
+                 cond_limit: float = COND_LIMIT, limits: Limits | None = None,
+                 backend: str = "auto") -> None:
         super().__init__(robot, tasks, split_arms=split_arms, damping=damping, posture=posture,
-                         cond_limit=cond_limit, limits=limits)
+                         cond_limit=cond_limit, limits=limits, backend=backend)
         self.body_accel = np.zeros(self.nb) if body_accel is None else \
             self._checked_body_accel(body_accel).copy()
 
     def _body_acceleration(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """The known body acceleration (Eq. 13)."""
         return self.body_accel
+
+    def _native_extra(self, inputs: dict) -> np.ndarray:
+        accel = inputs.get("body_accel")
+        return self.body_accel if accel is None else self._checked_body_accel(accel)
 
 
 class VelocityNeglectingController(SimplifiedController):
