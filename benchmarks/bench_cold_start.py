@@ -1,16 +1,18 @@
-"""Cold start of ffct in fresh processes with empty caches, against ``import pinocchio``.
+"""Cold start of ffct in fresh processes, against ``import pinocchio``.
 
     .venv/bin/python benchmarks/bench_cold_start.py [--quick] [--repeats N]
 
 The same measurement as the cold-start part of ``ffct bench``
-(:mod:`ffct.bench.cold_start`, whose docstring says what "empty caches" means for
-numba's cache, Python bytecode and example-robot-data): ``import ffct`` +
+(:mod:`ffct.bench.cold_start`, whose docstring says what each cache is in the runs:
+the compiled step, built at install with nothing compiled at run time, Python
+bytecode and example-robot-data): ``import ffct`` +
 ``ffct.load("spacecraft-dual-7dof")`` + a simplified and a full-order controller on
 position tasks of both arms + the first ``compute`` of each, in a new interpreter
-per repetition, interleaved with ``python -c "import pinocchio"``; per-stage
-breakdown, the ratio (target <= 3), ``ffct --help`` and whether it imports
-Pinocchio. Writes ``benchmarks/results/cold_start.json`` (``cold_start-quick.json``
-with ``--quick``: one repetition, no no-bytecode runs).
+per repetition, interleaved with ``python -c "import pinocchio"``, then the same
+program a second time (nothing left to warm: no JIT); per-stage breakdown, the ratio
+(target <= 3), ``ffct --help`` and whether it imports Pinocchio. Writes
+``benchmarks/results/cold_start.json`` (``cold_start-quick.json`` with ``--quick``:
+one repetition, no no-bytecode runs).
 """
 
 from __future__ import annotations

@@ -17,24 +17,27 @@ STAGES = ["import ffct", "import controllers", "load", "build", "first compute s
 def test_quick_cold_start_writes_a_sane_json(tmp_path, capsys):
     assert main(["bench", "--quick", "--cold-start-only", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "ffct, empty numba cache" in out and "ffct --help" in out
+    assert "ffct, first run (fresh process)" in out and "ffct --help" in out
     assert not (tmp_path / "bench-quick.json").exists()  # the suite did not run
     data = json.loads((tmp_path / "cold_start-quick.json").read_text())
     assert data["mode"] == "quick" and data["repeats"] == 1 and data["machine"]["cores"] >= 1
-    programs = ["python", "import pinocchio", "ffct", "ffct, warm numba cache", "ffct --help"]
+    programs = ["python", "import pinocchio", "ffct", "ffct, second run", "ffct --help"]
     assert list(data["wall_s"]) == programs and list(data["cpu_s"]) == programs
     assert all(len(s) == 1 and s[0] > 0 for s in data["wall_s"].values())
     assert data["ratio"] == data["ratios"]["ffct / import pinocchio"] > 0
-    for name in ("ffct", "ffct, warm numba cache"):
+    for name in ("ffct", "ffct, second run"):
         stages = data["stages_s"][name]
         assert list(stages) == STAGES and all(stages[k] > 0 for k in STAGES[:-1])
         assert sum(stages.values()) == pytest.approx(data["wall_s"][name][0])
     assert data["backend"] == data["backends"]["simplified"]
-    assert data["backend"] in ("native", "numba", "python") or isinstance(data["backend"], str)
+    assert data["backend"] in ("native", "python")
+    assert set(data["backends"].values()) <= {"native", "python"}
     assert data["modules"]["example_robot_data"] is False  # this robot does not use it
+    assert data["modules"]["numba"] is False  # nothing compiles at run time
     assert isinstance(data["help"]["imports"]["pinocchio"], bool)
+    assert data["help"]["imports"]["numba"] is False
     assert data["program"].startswith("import time") and "spacecraft-dual-7dof" in data["program"]
-    assert set(data["caches"]) == {"numba", "bytecode", "example-robot-data", "ffct",
+    assert set(data["caches"]) == {"compiled step", "bytecode", "example-robot-data", "ffct",
                                    "os file cache"}
 
 
@@ -58,22 +61,22 @@ def test_help_imports_lists_what_ffct_help_imports(tmp_path):
     assert {"ffct", "ffct.cli", "argparse"} <= names
 
 
-def test_each_repetition_starts_from_empty_caches(tmp_path):
+def test_each_repetition_starts_from_empty_caches(tmp_path, monkeypatch):
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "user"))  # a user's setting: dropped
     runs = cold_start.repetition_runs(tmp_path, warm=True, no_bytecode=True)
     names = [r[0] for r in runs]
-    assert names == ["python", "import pinocchio", "ffct", "ffct, warm numba cache",
+    assert names == ["python", "import pinocchio", "ffct", "ffct, second run",
                      "import pinocchio, no bytecode", "ffct, no bytecode", "ffct --help"]
     env = {name: e for name, _, e in runs}
-    numba = {name: e["NUMBA_CACHE_DIR"] for name, e in env.items()}
-    assert numba["ffct, warm numba cache"] == numba["ffct"]  # what the cold run filled
-    assert numba["ffct, no bytecode"] != numba["ffct"]
+    assert env["ffct, second run"] == env["ffct"]  # the same program again, nothing to warm
     for name, e in env.items():
         assert e["PYTHONDONTWRITEBYTECODE"] == "1"  # no run leaves bytecode for the next
-        assert not any((tmp_path / e["NUMBA_CACHE_DIR"]).iterdir())
+        assert "NUMBA_CACHE_DIR" not in e  # no JIT cache: the step is compiled at install
         assert ("PYTHONPYCACHEPREFIX" in e) == name.endswith("no bytecode")
     prefix = env["ffct, no bytecode"]["PYTHONPYCACHEPREFIX"]
-    assert not any((tmp_path / prefix).iterdir())
-    assert prefix != env["import pinocchio, no bytecode"]["PYTHONPYCACHEPREFIX"]
+    other = env["import pinocchio, no bytecode"]["PYTHONPYCACHEPREFIX"]
+    assert prefix != other  # each no-bytecode run has an empty prefix of its own
+    assert not any((tmp_path / prefix).iterdir()) and not any((tmp_path / other).iterdir())
     # the interpreter honours the prefix: every module is compiled from source
     _, _, out = cold_start.timed_run(
         "prefix", [sys.executable, "-c", "import sys, json; print(json.dumps("
@@ -84,21 +87,22 @@ def test_each_repetition_starts_from_empty_caches(tmp_path):
 
 def test_text_shows_each_program_against_its_own_reference():
     wall = {"python": 0.05, "import pinocchio": 0.5, "ffct": 20.0,
-            "ffct, warm numba cache": 2.0, "import pinocchio, no bytecode": 1.0,
+            "ffct, second run": 2.0, "import pinocchio, no bytecode": 1.0,
             "ffct, no bytecode": 25.0, "ffct --help": 0.9}
-    ratios = {"ffct / import pinocchio": 40.0, "ffct, warm numba cache / import pinocchio": 4.0,
+    ratios = {"ffct / import pinocchio": 40.0, "ffct, second run / import pinocchio": 4.0,
               "ffct, no bytecode / import pinocchio, no bytecode": 25.0}
     stages = dict.fromkeys(STAGES, 0.5)
-    payload = {"repeats": 5, "backend": "numba", "load_average": {"before": [4.0, 4, 4]},
+    payload = {"repeats": 5, "backend": "native", "load_average": {"before": [4.0, 4, 4]},
                "robot": "spacecraft-dual-7dof", "median_wall_s": wall, "ratios": ratios,
                "cpu_ratios": {k: v + 1 for k, v in ratios.items()}, "target_ratio": 3.0,
                "stages_s": {"ffct": stages},
                "help": {"median_wall_s": 0.9, "imports": {"pinocchio": True, "numba": False}}}
     lines = cold_start.format_cold_start(payload).splitlines()
     assert lines[0].startswith("Cold start, fresh processes (median of 5, interleaved; "
-                               "backend numba; load average 4.0)")
-    assert lines[3].split() == ["ffct,", "empty", "numba", "cache", "20.00", "s", "40.00x",
-                                "(CPU", "41.00x;", "target", "<=", "3)"]
+                               "backend native; load average 4.0)")
+    assert lines[3].split() == ["ffct,", "first", "run", "(fresh", "process)", "20.00", "s",
+                                "40.00x", "(CPU", "41.00x;", "target", "<=", "3)"]
     assert lines[4].strip().startswith("import ffct 0.50, import controllers 0.50")
+    assert lines[5].split()[:7] == ["ffct,", "second", "run", "2.00", "s", "4.00x", "(CPU"]
     assert lines[7].split()[-6:-4] == ["25.00x", "(CPU"]  # against pinocchio without bytecode
-    assert lines[-1].split()[-5:] == ["imports", "pinocchio:", "yes,", "numba:", "no"]
+    assert lines[-1].split() == ["ffct", "--help", "0.90", "s", "imports", "pinocchio:", "yes"]

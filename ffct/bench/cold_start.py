@@ -1,4 +1,4 @@
-"""Cold start: ffct in a fresh process with empty caches, against ``import pinocchio``.
+"""Cold start: ffct in a fresh process, against ``import pinocchio``.
 
 The measured program (:data:`FFCT_PROGRAM`) is what a new user's first script does:
 ``import ffct``, ``ffct.load("spacecraft-dual-7dof")``, a
@@ -8,15 +8,18 @@ the first ``compute`` of each. It runs in a new interpreter per repetition, with
 stages timed inside, and the whole process timed from outside; the reference is
 ``python -c "import pinocchio"``, run in the same repetition (interleaved, the ratio
 formed per repetition, then the median taken). Whatever backend ffct uses is what
-is measured: the program only calls the public API, and reports which backend ran.
+is measured: the program only calls the public API, and reports which backend ran
+and which modules it imported (numba among them: nothing in ffct imports it any
+more, and the record shows it).
 
-What "empty caches" means, cache by cache (written into the results, :data:`CACHES`):
+What each cache is in the runs, cache by cache (written into the results,
+:data:`CACHES`):
 
-- numba's compiled kernels (``cache=True``) live next to the source
-  (``__pycache__/*.nbi``, ``*.nbc``) or under ``NUMBA_CACHE_DIR``: every cold run
-  gets ``NUMBA_CACHE_DIR`` set to a new empty directory, so nothing an earlier
-  process compiled is found, as on a fresh install, a CI job or a new virtual
-  environment. The *warm* run reuses the directory its repetition's cold run filled.
+- The compiled step (``ffct._native_ext``, a C++ extension) is compiled into the
+  package at install; nothing is compiled or cached at run time (no JIT). The
+  *second* run, the same program again right after the first in its repetition (the
+  operating system's file cache warm), shows it: there is nothing left to warm, so it
+  costs what the first run does.
 - Python bytecode: pip compiles every installed module at install, so a fresh
   install has bytecode, and the cold run reads what is installed but writes none
   (``PYTHONDONTWRITEBYTECODE=1``: every repetition sees the same files). The
@@ -53,8 +56,8 @@ TARGET_RATIO = 3.0
 
 #: What each cache is set to in the runs (recorded with the results).
 CACHES = {
-    "numba": "NUMBA_CACHE_DIR = a new empty directory per cold run (the warm run reuses the "
-             "one its repetition's cold run filled)",
+    "compiled step": "compiled into the package at install (ffct._native_ext); nothing is "
+                     "compiled or cached at run time",
     "bytecode": "as installed (pip compiles .pyc at install), none written "
                 "(PYTHONDONTWRITEBYTECODE=1); no-bytecode runs: PYTHONPYCACHEPREFIX = a new "
                 "empty directory, every module compiled from source, for both programs",
@@ -63,7 +66,8 @@ CACHES = {
     "os file cache": "warm after the first repetition, for both programs alike",
 }
 
-#: The cold-start program; prints one JSON line (stage times [s], backend, modules).
+#: The cold-start program; prints one JSON line (stage times [s], backend, modules
+#: imported: numba is recorded to show it is not).
 FFCT_PROGRAM = '''
 import time
 t0 = time.perf_counter()
@@ -96,8 +100,7 @@ def backend(obj):
 
 
 native = sys.modules.get("ffct._native")
-fallback = ("native" if native is not None and getattr(native, "available", False)
-            else "numba" if "numba" in sys.modules else "python")
+fallback = "native" if native is not None and getattr(native, "available", False) else "python"
 print(json.dumps({
     "stages": {"import ffct": t1 - t0, "import controllers": t2 - t1, "load": t3 - t2,
                "build": t4 - t3, "first compute simplified": t5 - t4,
@@ -166,6 +169,7 @@ def _median_ratio(a: Sequence[float], b: Sequence[float]) -> float:
 
 def _base_env() -> dict[str, str]:
     env = {**os.environ, "PYTHONDONTWRITEBYTECODE": "1"}
+    # a user's NUMBA_* settings are dropped too: harmless, nothing imports numba
     for key in ("NUMBA_CACHE_DIR", "PYTHONPYCACHEPREFIX", "NUMBA_DISABLE_JIT"):
         env.pop(key, None)
     return env
@@ -175,22 +179,20 @@ def repetition_runs(root: str | os.PathLike[str], warm: bool = True, no_bytecode
                     ) -> list[tuple[str, list[str], dict[str, str]]]:
     """The processes of one repetition, in order: (name, argv, environment).
 
-    Cache directories are made fresh under ``root`` (see the module docstring): one
-    empty numba cache shared by the cold run and the warm run after it, and for each
-    no-bytecode run an empty numba cache and an empty bytecode prefix of its own.
+    Every run writes no bytecode; each no-bytecode run gets an empty bytecode prefix
+    of its own, made fresh under ``root`` (see the module docstring). There is no
+    other cache to set: the compiled step is built at install, not at run time.
     """
-    python, base = sys.executable, _base_env()
-    env = {**base, "NUMBA_CACHE_DIR": tempfile.mkdtemp(dir=root)}
+    python, env = sys.executable, _base_env()
     runs = [("python", [python, "-c", "pass"], env),
             ("import pinocchio", [python, "-c", _PINOCCHIO], env),
             ("ffct", [python, "-c", FFCT_PROGRAM], env)]
     if warm:
-        runs.append(("ffct, warm numba cache", [python, "-c", FFCT_PROGRAM], env))
+        runs.append(("ffct, second run", [python, "-c", FFCT_PROGRAM], env))
     if no_bytecode:
         for name, code in (("import pinocchio, no bytecode", _PINOCCHIO),
                            ("ffct, no bytecode", FFCT_PROGRAM)):
-            fresh = {**base, "NUMBA_CACHE_DIR": tempfile.mkdtemp(dir=root),
-                     "PYTHONPYCACHEPREFIX": tempfile.mkdtemp(dir=root)}
+            fresh = {**env, "PYTHONPYCACHEPREFIX": tempfile.mkdtemp(dir=root)}
             runs.append((name, [python, "-c", code], fresh))
     runs.append(("ffct --help", _help_argv(), env))
     return runs
@@ -201,13 +203,14 @@ def run_cold_start(repeats: int = 5, warm: bool = True, no_bytecode: bool = True
     """Time the cold-start program and its references in fresh processes, interleaved.
 
     Each repetition runs, in turn: ``python -c pass`` (interpreter start-up),
-    ``python -c "import pinocchio"``, the ffct program with an empty numba cache,
-    optionally the same with the numba cache the previous run filled (``warm``), and
-    optionally both programs without bytecode (``no_bytecode``), and ``ffct --help``.
+    ``python -c "import pinocchio"``, the ffct program, optionally the same program
+    again right after (``warm``: nothing is compiled at run time, so this second run
+    shows there is nothing left to warm but the OS file cache), optionally both
+    programs without bytecode (``no_bytecode``), and ``ffct --help``.
 
     Args:
         repeats: Repetitions (medians are over these).
-        warm: Also time the program with a warm numba cache.
+        warm: Also time the program a second time, right after the first.
         no_bytecode: Also time both programs with no Python bytecode at all.
         progress: Called with one line per repetition.
 
@@ -291,11 +294,11 @@ def format_cold_start(payload: Mapping[str, object]) -> str:
              "controllers, first compute of each, against python -c \"import pinocchio\"",
              f"  {'python -c pass':44s} {wall['python']:7.2f} s",
              f"  {'python -c ' + repr(_PINOCCHIO):44s} {wall['import pinocchio']:7.2f} s"]
-    for name in ("ffct", "ffct, warm numba cache", "import pinocchio, no bytecode",
+    for name in ("ffct", "ffct, second run", "import pinocchio, no bytecode",
                  "ffct, no bytecode"):
         if name not in wall:
             continue
-        label = {"ffct": "ffct, empty numba cache"}.get(name, name)
+        label = {"ffct": "ffct, first run (fresh process)"}.get(name, name)
         key = (f"{name} / import pinocchio, no bytecode" if name == "ffct, no bytecode"
                else f"{name} / import pinocchio")
         extra = (f"  {ratios[key]:5.2f}x (CPU {cpu[key]:.2f}x; target <= "
@@ -305,6 +308,5 @@ def format_cold_start(payload: Mapping[str, object]) -> str:
             lines.append("      " + ", ".join(f"{k} {v:.2f}" for k, v in stages[name].items()))
     imports = help_["imports"]
     lines.append(f"  {'ffct --help':44s} {help_['median_wall_s']:7.2f} s  imports pinocchio: "
-                 f"{'yes' if imports['pinocchio'] else 'no'}, numba: "
-                 f"{'yes' if imports['numba'] else 'no'}")
+                 f"{'yes' if imports['pinocchio'] else 'no'}")
     return "\n".join(lines)
