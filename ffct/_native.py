@@ -47,6 +47,7 @@ from typing import Any
 
 import numpy as np
 
+from ffct.errors import NativeUnavailableWarning
 from ffct.robot.state import UNIT_NORM_TOL
 
 #: Environment variable that disables the extension when set to "0".
@@ -70,10 +71,6 @@ _HOOKS = ("compute", "equation", "solve", "solver", "_kinematics", "_momentum", 
           "_finish", "_finish_native", "_native_extra", "_momentum_rate",
           "_checked_body_accel", "_attach_backend", "_compute_native", "_indicator",
           "_native_ratio", "_judged")
-
-
-class NativeUnavailableWarning(RuntimeWarning):
-    """The compiled step is not available; ffct uses its numpy/scipy path."""
 
 
 class Unsupported(ValueError):

@@ -339,3 +339,12 @@ class ModelErrorWarning(FfctWarning):
     (:class:`~ffct.controllers.simplified.ArmInertiaRatio`) first exceeds the
     threshold: the body is too light for its accelerations to be neglected.
     """
+
+
+class NativeUnavailableWarning(FfctWarning, RuntimeWarning):
+    """The compiled step is not available; every controller uses the numpy/scipy path.
+
+    Issued once per process, by the first controller built (``ffct._native``), with the
+    reason: no C++ compiler when the package was built, a pin whose minor version
+    differs from the one it was built against, or ``FFCT_NATIVE=0``.
+    """
