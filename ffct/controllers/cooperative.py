@@ -24,8 +24,8 @@ rows (:meth:`ClosedChain._constraint_rows`), then the grasp-wrench distribution
   object's pin joint for two point grasps), one block.
 
 Inverse dynamics on the system model includes the object's inertia.
-:func:`ffct.analysis.cooperative.object_open_loop` measures ``T`` and ``f_NL`` of the
-object task (Eqs. 14-15) on a plant, as the paper's Eq. (17) does.
+The analysis layer measures ``T`` and ``f_NL`` of the object task (Eqs. 14-15) on a
+plant, as the paper's Eq. (17) does (``object_open_loop`` in its ``cooperative`` module).
 """
 
 from __future__ import annotations
