@@ -494,10 +494,10 @@ struct Step::Impl {
   /// (everything it carries locked rigid) about the body frame, from the placements.
   double arm_inertia_ratio() const {
     const auto joint = static_cast<pinocchio::JointIndex>(spec.body_joint);
-    const pinocchio::SE3& body = data.oMi[joint];
-    pinocchio::Inertia composite = model.inertias[joint];
+    pinocchio::Inertia world = pinocchio::Inertia::Zero();  // summed in world axes, moved once
     for (pinocchio::JointIndex i : model.subtrees[joint])
-      if (i != joint) composite += body.actInv(data.oMi[i]).act(model.inertias[i]);
+      world += data.oMi[i].act(model.inertias[i]);
+    const pinocchio::Inertia composite = data.oMi[joint].actInv(world);
     return (ratio_weights.array() * composite.matrix().array()).sum() -
            static_cast<double>(nb);
   }
@@ -634,9 +634,12 @@ double Step::time_floor(const double* q_, const double* v_, long n) {
   const auto t0 = std::chrono::steady_clock::now();
   for (long i = 0; i < n; ++i) {  // the Python reference's calls (Controller._kinematics, ...)
     pinocchio::forwardKinematics(m, d, q, v, a);
-    if (momentum || s.has_ratio) {  // the reference reads oYcrb for its indicator
+    // the same calls as ffct.bench.pinocchio_floor (the simplified controllers' indicator
+    // is the step's own work: the Python reference reads it from computeCentroidalMap,
+    // the compiled step sums the composite inertia itself)
+    if (momentum) {
       pinocchio::computeCentroidalMap(m, d, q);
-      if (momentum) pinocchio::computeCentroidalMomentumTimeVariation(m, d);
+      pinocchio::computeCentroidalMomentumTimeVariation(m, d);
     } else {
       pinocchio::computeJointJacobians(m, d);
     }
