@@ -340,6 +340,17 @@ class ScaledHub final : public BlockSolver {
       row_t_[layout.task[i]] = layout.scale.row[nh + i];
     for (size_t j = 0; j < layout.columns.size(); ++j)
       column_[layout.columns[j]] = layout.scale.column[j];
+    // each row's nonzero columns (its row source's support): the rest stay zero
+    auto supports = [](const std::vector<RowGroup>& groups, const std::vector<Index>& rows,
+                       std::vector<std::vector<Index>>& out) {
+      for (Index i : rows)
+        for (const RowGroup& g : groups)
+          if (i >= g.first && i < g.first + g.count) out.push_back(g.support);
+    };
+    supports(eq.hard_groups, layout.hard, hard_support_);
+    supports(eq.task_groups, layout.task, task_support_);
+    if (hard_support_.size() != layout.hard.size() || task_support_.size() != layout.task.size())
+      throw std::invalid_argument("scaled hub: a row outside every row source");
     BlockLayout plain = layout;
     plain.scale = plain.body = plain.reduced = Scale{};
     inner_ = make_hub_block(scaled_, plain, limit, force);
@@ -349,13 +360,17 @@ class ScaledHub final : public BlockSolver {
   bool ok() const { return inner_ != nullptr; }
 
   double solve(const Equation& eq, VectorRef qdd) override {
-    for (Index i : layout_.hard) {
-      scaled_.H.row(i) = row_h_[i] * eq.H.row(i).cwiseProduct(column_.transpose());
-      scaled_.h[i] = row_h_[i] * eq.h[i];
+    for (size_t k = 0; k < layout_.hard.size(); ++k) {
+      const Index i = layout_.hard[k];
+      const double r = row_h_[i];
+      for (Index c : hard_support_[k]) scaled_.H(i, c) = r * eq.H(i, c) * column_[c];
+      scaled_.h[i] = r * eq.h[i];
     }
-    for (Index i : layout_.task) {
-      scaled_.J.row(i) = row_t_[i] * eq.J.row(i).cwiseProduct(column_.transpose());
-      scaled_.t[i] = row_t_[i] * eq.t[i];
+    for (size_t k = 0; k < layout_.task.size(); ++k) {
+      const Index i = layout_.task[k];
+      const double r = row_t_[i];
+      for (Index c : task_support_[k]) scaled_.J(i, c) = r * eq.J(i, c) * column_[c];
+      scaled_.t[i] = r * eq.t[i];
     }
     for (Index c : layout_.columns) scaled_.x0[c] = eq.x0[c] / column_[c];
     const double cond = inner_->solve(scaled_, y_);
@@ -370,6 +385,7 @@ class ScaledHub final : public BlockSolver {
   BlockLayout layout_;
   Equation scaled_;
   Vector row_h_, row_t_, column_, y_;
+  std::vector<std::vector<Index>> hard_support_, task_support_;
   std::unique_ptr<BlockSolver> inner_;
 };
 
