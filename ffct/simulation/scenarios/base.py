@@ -112,8 +112,9 @@ class ModelErrorComparison:
     runs: dict[str, RunResult] = field(repr=False, default_factory=dict)
 
 
-#: ``build(robot, controller_name, imperfections, pd, options=None) -> Setup``;
-#: ``options`` are keyword arguments of the controller (``body_motion``).
+#: ``build(robot, controller_name, imperfections, pd, options=None, q0=None) -> Setup``;
+#: ``options`` are keyword arguments of the controller (``body_motion``), ``q0`` the
+#: initial configuration (``None``: the scenario's own start).
 Builder = Callable[..., Setup]
 
 
@@ -127,9 +128,11 @@ class Scenario:
         robots: Catalog robots it is defined for, or ``None`` for any robot (a
             catalog name, a URDF path or a :class:`~ffct.robot.Robot`).
         controllers: The controller names it runs.
-        build: ``build(robot, controller_name, imperfections, pd, options) -> Setup``.
+        build: ``build(robot, controller_name, imperfections, pd, options, q0) -> Setup``.
         body_motion_controllers: The controller names that take ``body_motion``
             (the simplified ones, :mod:`ffct.controllers.body_motion`).
+        fixed_start: Where the scenario always starts (e.g. ``"grasp configuration"``),
+            so that it takes no ``q0``; ``None``: it starts at any ``q0``.
     """
 
     name: str
@@ -138,6 +141,22 @@ class Scenario:
     controllers: tuple[str, ...]
     build: Builder = field(repr=False)
     body_motion_controllers: tuple[str, ...] = ()
+    fixed_start: str | None = None
+
+    def check_start(self, q0: object | None, what: str = "q0") -> None:
+        """Refuse an initial configuration if the scenario always starts at the same one.
+
+        Args:
+            q0: The initial configuration asked for (only whether it is ``None`` matters).
+            what: Its name, for the message (``"--q"`` on the command line).
+
+        Raises:
+            ConfigurationError: ``q0`` given to a scenario with a :attr:`fixed_start`.
+        """
+        if q0 is not None and self.fixed_start is not None:
+            raise ConfigurationError(what, f"the {self.name} scenario starts at its "
+                                     f"{self.fixed_start}; {what} applies to the endpoint "
+                                     "scenario")
 
     def check(self, robot: RobotSpec, controller: str) -> None:
         """Validate a robot and a controller name for this scenario.
@@ -181,7 +200,7 @@ class Scenario:
             imperfections: Imperfections | None = None,
             settings: SimulationSettings | None = None, pd: TaskSpacePD | None = None,
             progress: bool | Callable[[float], None] = False,
-            body_motion: str | None = None) -> RunResult:
+            body_motion: str | None = None, q0: np.ndarray | None = None) -> RunResult:
         """Build and simulate the scenario.
 
         Args:
@@ -194,23 +213,32 @@ class Scenario:
             progress: Show a progress bar (True), or a callback of the simulated time [s].
             body_motion: The simplified controllers' assumed body motion
                 (:data:`ffct.controllers.BODY_MOTIONS`; default "zero", Eq. 9).
+            q0: Initial configuration (``nq`` of the controller's robot; the body at
+                rest there), or ``None`` for the scenario's own start (``endpoint``: the
+                catalog's ready configuration). The references start from it.
 
         Raises:
             ConfigurationError: A robot or controller the scenario does not take, bad
-                settings, a body motion for a controller that assumes none.
+                settings, a body motion for a controller that assumes none, a ``q0`` of
+                the wrong size, not finite, or with a non-unit quaternion, or one given to
+                a scenario with a :attr:`fixed_start`.
+            SingularConfigurationError: The controller's equation is singular at ``q0``
+                (raised at the first control step).
         """
         self.check(robot, controller)
+        self.check_start(q0)
         options = self.controller_options(controller, body_motion)
         imp = imperfections or Imperfections()
         base = settings or paper_settings()
         settings = SimulationSettings(duration, base.physics_rate, base.control_rate,
                                       base.integrator)
-        setup = self.build(robot, controller, imp, pd or paper_pd(), options)
+        setup = self.build(robot, controller, imp, pd or paper_pd(), options, q0)
         sim = Simulator(setup.plant, setup.tracker.step, setup.monitors, imp,
                         passive=setup.passive)
         label = robot_label(robot)
         meta = {"scenario": self.name, "robot": label, "controller": controller,
-                "label": f"{self.name}/{label}/{controller}"}
+                "label": f"{self.name}/{label}/{controller}",
+                "q0": [float(x) for x in setup.q0]}
         if controller in self.body_motion_controllers:
             meta["body_motion"] = body_motion or DEFAULT_BODY_MOTION
         log = sim.run(setup.q0, setup.v0, settings, progress=progress, meta=meta)
@@ -223,7 +251,8 @@ class Scenario:
                              settings: SimulationSettings | None = None,
                              progress: bool | Callable[[float], None] = False,
                              runs: dict[str, RunResult] | None = None,
-                             body_motion: str | None = None) -> ModelErrorComparison:
+                             body_motion: str | None = None,
+                             q0: np.ndarray | None = None) -> ModelErrorComparison:
         """Run full-order, simplified and mass-perturbed full-order, and compare.
 
         The simplification's effect is measured as the deviation between the two
@@ -240,16 +269,18 @@ class Scenario:
                 reuse.
             body_motion: The simplified controller's assumed body motion (default
                 "zero", Eq. 9).
+            q0: Initial configuration of every run (see :meth:`run`); ``runs`` given
+                must have started there.
         """
         runs = dict(runs or {})
         for controller in ("full", "simplified"):
             if controller not in runs:
                 runs[controller] = self.run(
                     robot, controller, duration, settings=settings, progress=progress,
-                    body_motion=body_motion if controller == "simplified" else None)
+                    body_motion=body_motion if controller == "simplified" else None, q0=q0)
         runs["full-mass-error"] = self.run(robot, "full", duration,
                                            Imperfections(mass_error=mass_error),
-                                           settings=settings, progress=progress)
+                                           settings=settings, progress=progress, q0=q0)
         window = runs["full"].log.t >= runs["full"].metrics.settle
 
         def deviation(a: str, b: str) -> float:

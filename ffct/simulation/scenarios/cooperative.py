@@ -16,7 +16,8 @@ stabilisation).
   tools at the ready pose; task ``pose``; circle of radius 0.05 m, period 5 s, in the
   vertical y-z plane in front of the bus.
 
-Both spin up over 1 s from rest; PD Kp = 100, Kv = 22 at 60 Hz; 1 kHz physics.
+Both start at rest at the grasp configuration (the scenario takes no ``q0``) and
+spin up over 1 s; PD Kp = 100, Kv = 22 at 60 Hz; 1 kHz physics.
 """
 
 from __future__ import annotations
@@ -82,7 +83,9 @@ def cooperative_system(robot: RobotSpec) -> CooperativeSystem:
 
 
 def _build(robot: RobotSpec, controller_name: str, imp: Imperfections,
-           pd: TaskSpacePD, options: Mapping[str, object] | None = None) -> Setup:
+           pd: TaskSpacePD, options: Mapping[str, object] | None = None,
+           q0: np.ndarray | None = None) -> Setup:
+    COOPERATIVE.check_start(q0)  # it starts at its grasp
     truth = cooperative_system(robot)
     model = truth
     if imp.mass_error:
@@ -112,4 +115,5 @@ def _build(robot: RobotSpec, controller_name: str, imp: Imperfections,
 COOPERATIVE = Scenario(
     "cooperative", "both hands move one grasped object around a circle, its orientation "
     "held (Figs. 8-10)", ROBOTS, tuple(CONTROLLERS), _build,
-    tuple(n for n, f in CONTROLLERS.items() if takes_body_motion(f)))
+    tuple(n for n, f in CONTROLLERS.items() if takes_body_motion(f)),
+    fixed_start="grasp configuration")

@@ -3,7 +3,8 @@
 Any robot with arms (a catalog name, a URDF path or a :class:`~ffct.robot.Robot`):
 every arm but the last holds its endpoint's start point inertially fixed, the last
 arm's endpoint follows a circle in inertial space. All start at rest at the
-catalog's ready configuration (neutral for a robot the catalog does not know); the
+catalog's ready configuration (neutral for a robot the catalog does not know), or at
+the ``q0`` given; the held points and the circle are placed from that start: the
 circle passes through the start point, and its angular rate ramps up smoothly over
 the first second so the robot is never asked for a velocity step. Tasks: ``xy`` on
 a planar robot; in 3D ``pose`` (position and orientation held) for an arm of six or
@@ -91,13 +92,15 @@ def _towards(planar: bool, moving: np.ndarray, held: np.ndarray | None,
 
 
 def _build(robot: RobotSpec, controller_name: str, imp: Imperfections,
-           pd: TaskSpacePD, options: Mapping[str, object] | None = None) -> Setup:
+           pd: TaskSpacePD, options: Mapping[str, object] | None = None,
+           q0: np.ndarray | None = None) -> Setup:
     truth = load_robot(robot)
     tasks = endpoint_tasks(truth)
-    controller = make_controller(controller_name, imp.controller_robot(truth), tasks,
-                                 **(options or {}))
+    model = imp.controller_robot(truth)
+    q0 = (catalog.ready_configuration(truth) if q0 is None
+          else np.array(model.check_q(q0, "q0"), dtype=float))
+    controller = make_controller(controller_name, model, tasks, **(options or {}))
     planar = truth.base == "planar"
-    q0 = catalog.ready_configuration(truth)
     v0 = np.zeros(truth.nv)
     states = controller.task_state(q0, v0)
     moving = states[-1]

@@ -5,6 +5,8 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from types import MappingProxyType
 
+import numpy as np
+
 from ffct.errors import ConfigurationError
 from ffct.feedback import TaskSpacePD
 from ffct.simulation.imperfections import Imperfections
@@ -40,7 +42,7 @@ def run_scenario(name: str, robot: RobotSpec = PAPER_ROBOT, controller: str = "f
                  duration: float = 10.0, imperfections: Imperfections | None = None,
                  settings: SimulationSettings | None = None, pd: TaskSpacePD | None = None,
                  progress: bool | Callable[[float], None] = False,
-                 body_motion: str | None = None) -> RunResult:
+                 body_motion: str | None = None, q0: np.ndarray | None = None) -> RunResult:
     """Build and run the scenario called ``name`` (see :meth:`Scenario.run`).
 
     Args:
@@ -56,13 +58,18 @@ def run_scenario(name: str, robot: RobotSpec = PAPER_ROBOT, controller: str = "f
         progress: Show a progress bar (True), or a callback of the simulated time [s].
         body_motion: The simplified controllers' assumed body motion
             (:data:`ffct.controllers.BODY_MOTIONS`; default "zero", Eq. 9).
+        q0: Initial configuration (``nq`` numbers), or ``None`` for the scenario's own
+            start (``endpoint``: the catalog's ready configuration; ``cooperative``
+            always starts at its grasp and takes none).
 
     Raises:
         ConfigurationError: Unknown scenario, robot or controller not supported by it,
-            bad settings, a body motion for a controller that assumes none.
+            bad settings, a body motion for a controller that assumes none, a bad
+            ``q0`` or one given to the cooperative scenario.
+        SingularConfigurationError: The controller's equation is singular at ``q0``.
     """
     return scenario(name).run(robot, controller, duration, imperfections, settings, pd,
-                              progress, body_motion)
+                              progress, body_motion, q0)
 
 
 def compare_model_errors(name: str = "endpoint", robot: RobotSpec = PAPER_ROBOT,
@@ -70,11 +77,12 @@ def compare_model_errors(name: str = "endpoint", robot: RobotSpec = PAPER_ROBOT,
                          settings: SimulationSettings | None = None,
                          progress: bool | Callable[[float], None] = False,
                          runs: dict[str, RunResult] | None = None,
-                         body_motion: str | None = None) -> ModelErrorComparison:
+                         body_motion: str | None = None,
+                         q0: np.ndarray | None = None) -> ModelErrorComparison:
     """The paper's claim on the scenario ``name`` (see :meth:`Scenario.compare_model_errors`).
 
     Raises:
         ConfigurationError: As :func:`run_scenario`.
     """
     return scenario(name).compare_model_errors(robot, duration, mass_error, settings,
-                                               progress, runs, body_motion)
+                                               progress, runs, body_motion, q0)
