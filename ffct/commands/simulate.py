@@ -13,6 +13,8 @@ from ffct.commands._args import (
     add_out_argument,
     add_robot_arguments,
     arguments_record,
+    configuration_from_args,
+    describe_configuration,
     finite_float,
     non_negative_int,
     positive_float,
@@ -32,6 +34,15 @@ def _configure(p: argparse.ArgumentParser) -> None:
                    help="full | simplified | both (full and simplified, plus the 1%% mass "
                    "error comparison) | any controller name")
     add_body_motion_argument(p)
+    start = p.add_mutually_exclusive_group()
+    start.add_argument("--q", default=None, metavar="Q1,Q2,...",
+                       help="start configuration of the endpoint scenario, at rest (nq "
+                            "numbers; a free-flyer's body is x, y, z, qx, qy, qz, qw; the "
+                            "held points and the circle start there) (default: the "
+                            "catalog's ready configuration, else neutral)")
+    start.add_argument("--angles", default=None, metavar="JOINT=DEG,...",
+                       help="start joint angles in degrees, the other joints at the ready "
+                            "configuration (default: none changed)")
     p.add_argument("--duration", type=positive_float, default=10.0, help="simulated time [s]")
     p.add_argument("--imperfections", default="none",
                    help=f"comma-separated presets: {', '.join(PRESETS)}")
@@ -81,11 +92,10 @@ def _bars(args: argparse.Namespace) -> Callable[[str], Any]:
     return start
 
 
-def _scenario_robot(args: argparse.Namespace) -> object:
+def _scenario_robot(args: argparse.Namespace, robot: object) -> object:
     """The catalog name as given when nothing about the robot changes, else the Robot."""
     from ffct import catalog
 
-    robot = robot_from_args(args.robot, args)
     plain = args.robot in catalog.CATALOG and not args.lock and not args.endpoint
     return args.robot if plain else robot
 
@@ -96,6 +106,7 @@ def _simulate(args: argparse.Namespace) -> int:
     from dataclasses import asdict, replace
 
     from ffct.controllers import CONTROLLERS
+    from ffct.errors import SingularConfigurationError
     from ffct.simulation import plots
     from ffct.simulation.imperfections import combine
     from ffct.simulation.scenarios import compare_model_errors, run_scenario
@@ -108,40 +119,69 @@ def _simulate(args: argparse.Namespace) -> int:
                          f"from {', '.join(controllers)}")
     from ffct.simulation.scenarios import scenario
 
+    scen = scenario(args.scenario)
     if args.body_motion is not None:  # the simplified run of "both", or a simplified one
         chosen = "simplified" if args.controller == "both" else args.controller
-        takes = scenario(args.scenario).body_motion_controllers
+        takes = scen.body_motion_controllers
         if chosen not in takes:
             raise UsageError(f"--body-motion applies to the simplified controllers "
                              f"({', '.join(takes)}), not to --controller {args.controller}")
+    for flag, given in (("--q", args.q), ("--angles", args.angles)):
+        scen.check_start(given, flag)
+    loaded = robot_from_args(args.robot, args)
+    q0 = None  # the scenario's own start
+    if args.q is not None or args.angles is not None:
+        q0 = configuration_from_args(loaded, args.q, args.angles)
     imp = combine(args.imperfections)
     if args.mass_error is not None:
         imp = replace(imp, mass_error=args.mass_error)
     imp = replace(imp, seed=args.seed)
     settings = SimulationSettings(args.duration, args.physics_rate, args.control_rate,
                                   args.integrator)
-    robot = _scenario_robot(args)
-    bar = _bars(args)
+    robot = _scenario_robot(args, loaded)
+    bars = _bars(args)
+    running = {"label": "", "stepped": False}  # the current run, and whether it stepped
+
+    def bar(label: str) -> Callable[[float], None]:
+        update = bars(label)
+        running.update(label=label, stepped=False)
+
+        def progress(t: float) -> None:
+            running["stepped"] = True
+            update(t)
+        return progress
+
     results = {}
     comparison = None
-    if args.controller == "both":
-        for name in ("full", "simplified"):
-            results[name] = run_scenario(
-                args.scenario, robot, name, args.duration, imp, settings, progress=bar(name),
-                body_motion=args.body_motion if name == "simplified" else None)
-        if not imp.any:  # the paper's claim needs the exact models as the reference
-            comparison = compare_model_errors(args.scenario, robot, args.duration,
-                                              settings=settings,
-                                              progress=bar("full, +1% mass error"),
-                                              runs=dict(results))
-            results["full, +1% mass error"] = comparison.runs["full-mass-error"]
-    else:
-        results[args.controller] = run_scenario(args.scenario, robot, args.controller,
-                                                args.duration, imp, settings,
-                                                progress=bar(args.controller),
-                                                body_motion=args.body_motion)
-    record = arguments_record(args)
-    summary: dict[str, object] = {"arguments": record, "seed": args.seed}
+    try:
+        if args.controller == "both":
+            for name in ("full", "simplified"):
+                results[name] = run_scenario(
+                    args.scenario, robot, name, args.duration, imp, settings,
+                    progress=bar(name),
+                    body_motion=args.body_motion if name == "simplified" else None, q0=q0)
+            if not imp.any:  # the paper's claim needs the exact models as the reference
+                comparison = compare_model_errors(args.scenario, robot, args.duration,
+                                                  settings=settings,
+                                                  progress=bar("full, +1% mass error"),
+                                                  runs=dict(results), q0=q0)
+                results["full, +1% mass error"] = comparison.runs["full-mass-error"]
+        else:
+            results[args.controller] = run_scenario(args.scenario, robot, args.controller,
+                                                    args.duration, imp, settings,
+                                                    progress=bar(args.controller),
+                                                    body_motion=args.body_motion, q0=q0)
+    except SingularConfigurationError as exc:
+        if q0 is None or running["stepped"]:  # not at the start asked for: as it is
+            raise
+        raise UsageError(f"the start configuration {describe_configuration(loaded, q0)} is "
+                         f"singular for the {running['label']} run (condition "
+                         f"number {exc.condition_number:.3g} > {exc.limit:.3g}); choose "
+                         "another with --q or --angles (nothing written)") from None
+    first = next(iter(results.values()))
+    start_q = [float(x) for x in first.setup.q0]
+    record = {**arguments_record(args), "q0": start_q}
+    summary: dict[str, object] = {"arguments": record, "seed": args.seed, "q0": start_q}
     with RunOutput(args.out, "simulate", record) as run:
         for name, res in results.items():
             stem = name.replace(", ", "_").replace(" ", "_").replace("%", "pct").replace("+", "")
@@ -169,7 +209,6 @@ def _simulate(args: argparse.Namespace) -> int:
         (run.dir / "metrics.json").write_text(json.dumps(summary, indent=2, default=str)
                                               + "\n", encoding="utf-8")
     print(_metrics_table(results))
-    first = next(iter(results.values()))
     print(f"real-time factor {first.metrics.real_time_factor:.1f}x "
           f"({first.metrics.wall_time:.2f} s for {args.duration:g} s simulated); momentum "
           f"drift {first.metrics.momentum_drift[0]:.2e} kg m/s, "
