@@ -13,6 +13,7 @@ import zlib
 import numpy as np
 import pinocchio as pin
 import pytest
+from test_cooperative import systems  # noqa: F401  (the cooperative systems fixture)
 
 import ffct
 from ffct import _native
@@ -29,8 +30,6 @@ from ffct.controllers.cooperative import (
     CooperativeFullOrderController,
     CooperativeSimplifiedController,
 )
-from ffct.objects import CooperativeSystem, RigidObject
-from ffct.simulation.scenarios.paper import paper_cooperative_system
 from ffct.spacecraft import family_name
 from ffct.tasks import BodyTask, CenterOfMassTask, EndpointTask, RelativePoseTask, endpoint_tasks
 
@@ -201,31 +200,6 @@ def test_the_scaling_family_by_arms():
 
 
 # ---------------------------------------------------------------- cooperative
-def crate() -> RigidObject:
-    rot = pin.utils.rotate("z", 0.4) @ pin.utils.rotate("x", 0.3)
-    return RigidObject(20.0, (0.01, -0.02, 0.03), rot @ np.diag([0.35, 0.2, 0.3]) @ rot.T,
-                       name="crate")
-
-
-@pytest.fixture(scope="module")
-def systems():
-    planar = paper_cooperative_system()
-    q_planar = planar.robot_configuration(planar.q_grasp)
-    dual = ROBOTS["spacecraft-dual-7dof"]
-    q_dual = ffct.ready_configuration(dual)
-    mid = 0.5 * sum(dual.endpoint_positions(q_dual).values())
-    pose = pin.SE3(pin.utils.rotate("z", 0.3) @ pin.utils.rotate("y", -0.2),
-                   mid + np.array([0.05, 0.0, 0.02]))
-    return {
-        "planar": planar,
-        "planar-rigid-point": CooperativeSystem.grasping(planar.robot, planar.object, q_planar,
-                                                         kinds=("rigid", "point")),
-        "dual": CooperativeSystem.grasping(dual, crate(), q_dual, object_pose=pose),
-        "dual-point-rigid": CooperativeSystem.grasping(dual, crate(), q_dual,
-                                                       kinds=("point", "rigid")),
-    }
-
-
 def closed_states(system, seed, count=3):
     rng = np.random.default_rng(seed)
     for _ in range(count):
@@ -234,11 +208,11 @@ def closed_states(system, seed, count=3):
         yield q, v, rng
 
 
-@pytest.mark.parametrize("name", ["planar", "planar-rigid-point", "dual", "dual-point-rigid"])
+@pytest.mark.parametrize("name", ["planar", "planar-rigid-point", "dual", "dual-rigid-point"])
 @pytest.mark.parametrize("controller", ["simplified", "augmented", "structured"])
 @pytest.mark.parametrize("options", [{}, {"load_sharing": "equal", "squeeze": 3.0},
                                      {"damping": 0.05, "posture": "q_grasp"}])
-def test_cooperative(systems, name, controller, options):
+def test_cooperative(systems, name, controller, options):  # noqa: F811
     system = systems[name]
     options = dict(options)
     if options.get("posture") == "q_grasp":
