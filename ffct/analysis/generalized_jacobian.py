@@ -13,8 +13,9 @@ accelerations of the free-floating robot; a computed-torque controller on it is:
     tau = H_mb qdd_b + H_m qdd_m + c_m
 
 It computes what the full-order controller computes (zero momentum rate), by another
-route: written here in numpy, independently of :mod:`ffct.controllers` and of the
-benchmark's baseline, so that the three cross-check. Redundant tasks take the joint
+route: written here in numpy on Pinocchio's ``crba`` and ``nonLinearEffects``,
+independently of :mod:`ffct.controllers`, so that the two cross-check; the benchmark's
+generalized-Jacobian baseline is this controller, timed. Redundant tasks take the joint
 acceleration closest to ``-kv v_m`` (the controllers' default posture objective).
 """
 
@@ -71,7 +72,13 @@ class GeneralizedJacobianController:
 
     def compute(self, q: np.ndarray, v: np.ndarray, desired_accel: np.ndarray) -> ControlResult:
         """One control step: accelerations from the generalized Jacobian, then torques."""
-        model, data, nb = self.model, self.data, self.nb
+        h, c, jac, djac = self.rows(q, v)
+        qdd = self.solve(h, c, jac, djac, v, desired_accel)
+        return ControlResult(h @ qdd + c, qdd, self.nb)
+
+    def rows(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, ...]:
+        """The Pinocchio calls: mass matrix H (symmetric), bias c, stacked task J and J-dot."""
+        model, data = self.model, self.data
         h = pin.crba(model, data, q)
         h = np.triu(h) + np.triu(h, 1).T
         c = pin.nonLinearEffects(model, data, q, v)
@@ -81,19 +88,24 @@ class GeneralizedJacobianController:
         djac = np.vstack([pin.getFrameJacobianTimeVariation(model, data, t.frame_id,
                                                             LWA)[t.row_sel]
                           for t in self.tasks])
-        hb, hbm = h[:nb, :nb], h[:nb, nb:]
-        jb, jm = jac[:, :nb], jac[:, nb:]
-        hb_hbm = np.linalg.solve(hb, hbm)
+        return h, c, jac, djac
+
+    def solve(self, h: np.ndarray, c: np.ndarray, jac: np.ndarray, djac: np.ndarray,
+              v: np.ndarray, desired_accel: np.ndarray) -> np.ndarray:
+        """The Jacobian-solve stage: generalized Jacobian, task solve, body rows -> qdd."""
+        nb = self.nb
+        hb = h[:nb, :nb]
+        hb_hbm = np.linalg.solve(hb, h[:nb, nb:])
         hb_cb = np.linalg.solve(hb, c[:nb])
-        j_star = jm - jb @ hb_hbm
+        jb, jm = jac[:, :nb], jac[:, nb:]
+        j_star = jm - jb @ hb_hbm  # the generalized Jacobian
         rhs = np.asarray(desired_accel, float) - djac @ v + jb @ hb_cb
         if j_star.shape[0] == j_star.shape[1]:
             qdd_m = np.linalg.solve(j_star, rhs)
         else:  # least norm from the posture objective's preferred acceleration
             x0 = -self.kv * v[nb:]
             qdd_m = x0 + j_star.T @ np.linalg.solve(j_star @ j_star.T, rhs - j_star @ x0)
-        qdd = np.concatenate([-hb_hbm @ qdd_m - hb_cb, qdd_m])
-        return ControlResult(h @ qdd + c, qdd, nb)
+        return np.concatenate([-hb_hbm @ qdd_m - hb_cb, qdd_m])  # body: H_b qdd + c_b = 0
 
     def task_state(self, q: np.ndarray, v: np.ndarray) -> list[TaskState]:
         """Pose and velocity of every task frame, LOCAL_WORLD_ALIGNED (for the PD law)."""

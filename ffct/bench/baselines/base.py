@@ -24,7 +24,7 @@ import numpy as np
 from ffct.errors import BaseKindError
 from ffct.robot import Robot
 
-__all__ = ["Baseline", "BaselineResult", "free_floating", "redundant_solve"]
+__all__ = ["Baseline", "BaselineResult", "free_floating"]
 
 
 @dataclass(frozen=True)
@@ -51,11 +51,6 @@ def free_floating(robot: Robot, what: str) -> None:
     if robot.base == "fixed":
         raise BaseKindError(robot.base, ("free-flyer", "planar"),
                             f"the {what} baseline needs a free-floating base")
-
-
-def redundant_solve(a: np.ndarray, b: np.ndarray, x0: np.ndarray) -> np.ndarray:
-    """``x0 + A^T (A A^T)^-1 (b - A x0)``: the solution of ``A x = b`` closest to x0."""
-    return x0 + a.T @ np.linalg.solve(a @ a.T, b - a @ x0)
 
 
 class Baseline(Protocol):

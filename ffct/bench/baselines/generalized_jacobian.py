@@ -1,8 +1,8 @@
 """The SpaceDyn/SPART-style full-order baseline: explicit generalized Jacobian, in numpy.
 
 What a user of SpaceDyn or SPART would write: the full mass matrix ``H``
-(``pin.crba``) and bias ``c`` (``pin.nonLinearEffects``), an explicit inverse of its
-body block, the generalized Jacobian ``J* = J_m - J_b H_b^-1 H_bm`` (Umetani and
+(``pin.crba``) and bias ``c`` (``pin.nonLinearEffects``), solves with its body
+block, the generalized Jacobian ``J* = J_m - J_b H_b^-1 H_bm`` (Umetani and
 Yoshida), the task solve in the joint columns, the body accelerations from the body
 rows of the equations of motion, and the torques ``tau = H_m qdd + c_m`` from the
 mass matrix already at hand. It computes what
@@ -17,16 +17,21 @@ from collections.abc import Callable, Sequence
 import numpy as np
 import pinocchio as pin
 
-from ffct.bench.baselines.base import BaselineResult, free_floating, redundant_solve
-from ffct.errors import TaskError
+from ffct.analysis.generalized_jacobian import GeneralizedJacobianController
+from ffct.bench.baselines.base import BaselineResult, free_floating
 from ffct.robot import Robot
-from ffct.tasks import LWA, EndpointTask, bind_tasks
+from ffct.tasks import LWA, EndpointTask
 
 __all__ = ["GeneralizedJacobianBaseline"]
 
 
-class GeneralizedJacobianBaseline:
+class GeneralizedJacobianBaseline(GeneralizedJacobianController):
     """SpaceDyn/SPART-style full-order controller: explicit generalized Jacobian, numpy.
+
+    The closed-loop comparison's
+    :class:`~ffct.analysis.generalized_jacobian.GeneralizedJacobianController`, timed:
+    its Pinocchio calls (:meth:`rows`), its Jacobian-solve stage (:meth:`solve`), and
+    the torques ``tau = H_m qdd + c_m`` from the mass matrix at hand.
 
     Args:
         robot: A free-floating robot.
@@ -42,52 +47,15 @@ class GeneralizedJacobianBaseline:
     def __init__(self, robot: Robot, tasks: Sequence[EndpointTask] | EndpointTask,
                  kv: float = 2.0) -> None:
         free_floating(robot, "generalized-Jacobian")
-        self.robot = robot
-        self.model = robot.model
-        self.data = robot.model.createData()
-        self.tasks = bind_tasks(robot, tasks)
-        self.nb = robot.body_nv
-        self.task_dim = sum(t.dim for t in self.tasks)
-        if self.task_dim > robot.nv - self.nb:
-            raise TaskError(f"generalized Jacobian: {self.task_dim} task rows for "
-                            f"{robot.nv - self.nb} joint columns")
-        self.kv = float(kv)
+        super().__init__(robot, tasks, kv)
 
-    def compute(self, q: np.ndarray, v: np.ndarray, desired_accel: np.ndarray) -> BaselineResult:
+    def compute(self, q: np.ndarray, v: np.ndarray,  # type: ignore[override]
+                desired_accel: np.ndarray) -> BaselineResult:
         """One control step (zero momentum rate, desired task accelerations)."""
         h, c, jac, djac = self.rows(q, v)
         qdd = self.solve(h, c, jac, djac, v, desired_accel)
         nb = self.nb
         return BaselineResult(h[nb:] @ qdd + c[nb:], qdd)  # tau = H_m qdd + c_m
-
-    def rows(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, ...]:
-        """The Pinocchio calls: mass matrix H, bias c, stacked task J and J-dot."""
-        model, data = self.model, self.data
-        h = pin.crba(model, data, q)  # full symmetric mass matrix (pin >= 3)
-        c = pin.nonLinearEffects(model, data, q, v)
-        pin.computeJointJacobiansTimeVariation(model, data, q, v)
-        jac = np.vstack([pin.getFrameJacobian(model, data, t.frame_id, LWA)[t.row_sel]
-                         for t in self.tasks])
-        djac = np.vstack([pin.getFrameJacobianTimeVariation(model, data, t.frame_id,
-                                                            LWA)[t.row_sel]
-                          for t in self.tasks])
-        return h, c, jac, djac
-
-    def solve(self, h: np.ndarray, c: np.ndarray, jac: np.ndarray, djac: np.ndarray,
-              v: np.ndarray, desired_accel: np.ndarray) -> np.ndarray:
-        """The Jacobian-solve stage: generalized Jacobian, task solve, body rows."""
-        nb = self.nb
-        hb_inv = np.linalg.inv(h[:nb, :nb])
-        h_bm = h[:nb, nb:]
-        j_b, j_m = jac[:, :nb], jac[:, nb:]
-        j_star = j_m - j_b @ hb_inv @ h_bm  # the generalized Jacobian
-        rhs = desired_accel - djac @ v + j_b @ (hb_inv @ c[:nb])
-        if j_star.shape[0] == j_star.shape[1]:
-            qdd_m = np.linalg.solve(j_star, rhs)
-        else:
-            qdd_m = redundant_solve(j_star, rhs, -self.kv * v[nb:])
-        qdd_b = -hb_inv @ (h_bm @ qdd_m + c[:nb])  # body rows: H_b qdd + c_b = 0
-        return np.concatenate([qdd_b, qdd_m])
 
     def stage(self, q: np.ndarray, v: np.ndarray,
               desired_accel: np.ndarray) -> Callable[[], np.ndarray]:
