@@ -9,33 +9,27 @@ import textwrap
 import numpy as np
 import pinocchio as pin
 import pytest
+from test_simulation import free_run
 
 import ffct
-from ffct.simulation import FreeFloatingPlant
 from ffct.simulation import integrators as integrators_module
 from ffct.simulation.integrators import INTEGRATORS, RKMK4, CommutatorFree4
 
 
-def free_run(robot, integrator, dt, duration, seed=0):
-    """A torque-free tumble from the ready pose with random velocities."""
-    plant = FreeFloatingPlant(robot)
-    rng = np.random.default_rng(seed)
-    q = ffct.ready_configuration(robot)
-    v = 0.5 * rng.standard_normal(robot.nv)
-    tau = np.zeros(robot.n_joints)
-    step = integrator(robot.model, robot.body_nv)
-    h0 = plant.momentum(q, v)
-    for _ in range(int(round(duration / dt))):
-        q, v = step.step(lambda qs, vs: plant.forward_dynamics(qs, vs, tau), q, v, dt)
+def tumble(robot, integrator, dt, duration):
+    """A torque-free tumble from the ready pose (``test_simulation.free_run``):
+    ``(q, v, momentum at the end, momentum at the start)``.
+    """
+    plant, q, v, h0 = free_run(robot, integrator, dt, duration)
     return q, v, plant.momentum(q, v), h0
 
 
 @pytest.mark.parametrize("name", ["spacecraft-7dof", "planar-two-arm"])
 def test_commutator_free_method_converges_with_fourth_order(name):
     robot = ffct.load(name)
-    ref, *_ = free_run(robot, CommutatorFree4, 1e-3 / 8, 0.5)
-    errors = [np.abs(pin.difference(robot.model, ref, free_run(robot, CommutatorFree4, dt,
-                                                               0.5)[0])).max()
+    ref, *_ = tumble(robot, CommutatorFree4, 1e-3 / 8, 0.5)
+    errors = [np.abs(pin.difference(robot.model, ref, tumble(robot, CommutatorFree4, dt,
+                                                             0.5)[0])).max()
               for dt in (2e-2, 1e-2, 5e-3)]
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all((orders > 3.8) & (orders < 4.2)), (errors, orders)
@@ -45,8 +39,8 @@ def test_commutator_free_method_converges_with_fourth_order(name):
 def test_commutator_free_and_munthe_kaas_agree_and_conserve_momentum(name):
     """Two different fourth-order methods: the same trajectory to O(dt^4)."""
     robot = ffct.load(name)
-    q_cf, v_cf, h_cf, h0 = free_run(robot, CommutatorFree4, 1e-3, 2.0)
-    q_mk, v_mk, h_mk, _ = free_run(robot, RKMK4, 1e-3, 2.0)
+    q_cf, v_cf, h_cf, h0 = tumble(robot, CommutatorFree4, 1e-3, 2.0)
+    q_mk, v_mk, h_mk, _ = tumble(robot, RKMK4, 1e-3, 2.0)
     assert np.abs(pin.difference(robot.model, q_mk, q_cf)).max() < 1e-10
     assert np.abs(v_cf - v_mk).max() < 1e-9
     scale = np.abs(h0).max()
