@@ -17,9 +17,7 @@ from ffct.simulation.integrators import INTEGRATORS, RKMK4, CommutatorFree4
 
 
 def tumble(robot, integrator, dt, duration):
-    """A torque-free tumble from the ready pose (``test_simulation.free_run``):
-    ``(q, v, momentum at the end, momentum at the start)``.
-    """
+    """``test_simulation.free_run``'s tumble: (q, v, final momentum, initial momentum)."""
     plant, q, v, h0 = free_run(robot, integrator, dt, duration)
     return q, v, plant.momentum(q, v), h0
 
