@@ -321,89 +321,25 @@ bool uniform(const std::vector<double>& v, size_t from = 0) {
   return true;
 }
 
-/// The hub (hub.cpp) on the nondimensional Equation: rows ``diag(r) [H; J] diag(s)``,
-/// right-hand sides ``diag(r) [h; t]``, posture target ``x0 / s``, solved for
-/// ``y = x / s``. Its body block is then ``diag(r_b) H_b diag(s_b)`` and its reduced rows
-/// ``diag(r) J* diag(s_m)``: with uniform joint factors ``s_m`` (the least norm in y is
-/// then the one in x) and undamped or unit task factors, the reference's scaled
-/// matrices, so the hub's bounds are bounds of the reference's estimates.
-class ScaledHub final : public BlockSolver {
- public:
-  ScaledHub(const Equation& eq, const BlockLayout& layout, double limit, bool force)
-      : layout_(layout), scaled_(eq) {
-    const Index nh = layout.hard.size();
-    row_h_ = Vector::Ones(eq.n_hard());
-    row_t_ = Vector::Ones(eq.n_task());
-    column_ = Vector::Ones(eq.nv);
-    for (Index i = 0; i < nh; ++i) row_h_[layout.hard[i]] = layout.scale.row[i];
-    for (size_t i = 0; i < layout.task.size(); ++i)
-      row_t_[layout.task[i]] = layout.scale.row[nh + i];
-    for (size_t j = 0; j < layout.columns.size(); ++j)
-      column_[layout.columns[j]] = layout.scale.column[j];
-    // each row's nonzero columns (its row source's support): the rest stay zero
-    auto supports = [](const std::vector<RowGroup>& groups, const std::vector<Index>& rows,
-                       std::vector<std::vector<Index>>& out) {
-      for (Index i : rows)
-        for (const RowGroup& g : groups)
-          if (i >= g.first && i < g.first + g.count) out.push_back(g.support);
-    };
-    supports(eq.hard_groups, layout.hard, hard_support_);
-    supports(eq.task_groups, layout.task, task_support_);
-    if (hard_support_.size() != layout.hard.size() || task_support_.size() != layout.task.size())
-      throw std::invalid_argument("scaled hub: a row outside every row source");
-    BlockLayout plain = layout;
-    plain.scale = plain.body = plain.reduced = Scale{};
-    inner_ = make_hub_block(scaled_, plain, limit, force);
-    y_ = Vector::Zero(eq.nv);
-  }
-
-  bool ok() const { return inner_ != nullptr; }
-
-  double solve(const Equation& eq, VectorRef qdd) override {
-    for (size_t k = 0; k < layout_.hard.size(); ++k) {
-      const Index i = layout_.hard[k];
-      const double r = row_h_[i];
-      for (Index c : hard_support_[k]) scaled_.H(i, c) = r * eq.H(i, c) * column_[c];
-      scaled_.h[i] = r * eq.h[i];
-    }
-    for (size_t k = 0; k < layout_.task.size(); ++k) {
-      const Index i = layout_.task[k];
-      const double r = row_t_[i];
-      for (Index c : task_support_[k]) scaled_.J(i, c) = r * eq.J(i, c) * column_[c];
-      scaled_.t[i] = r * eq.t[i];
-    }
-    for (Index c : layout_.columns) scaled_.x0[c] = eq.x0[c] / column_[c];
-    const double cond = inner_->solve(scaled_, y_);
-    for (Index c : layout_.columns) qdd[c] = column_[c] * y_[c];
-    return cond;
-  }
-
-  std::string name() const override { return inner_->name(); }
-  long fallbacks() const override { return inner_->fallbacks(); }
-
- private:
-  BlockLayout layout_;
-  Equation scaled_;
-  Vector row_h_, row_t_, column_, y_;
-  std::vector<std::vector<Index>> hard_support_, task_support_;
-  std::unique_ptr<BlockSolver> inner_;
-};
-
-/// The block by arms, on the scaled Equation where it needs one; nullptr when the
-/// arms do not split (hub.cpp) or the scaling would change its solution or bounds.
+/// The block by arms (hub.cpp), on the nondimensional rows and columns where it has
+/// them: ``diag(r) [H; J] diag(s)``, solved for ``y = x / s`` around ``x0 / s``. Its body
+/// block is then ``diag(r_b) H_b diag(s_b)`` and its reduced rows ``diag(r) J* diag(s_m)``:
+/// with uniform joint factors ``s_m`` (the least norm in y is then the one in x) and
+/// undamped or unit task factors, the reference's scaled matrices, so the hub's bounds
+/// are bounds of the reference's estimates. nullptr when the arms do not split or the
+/// scaling would change the solution or the bounds.
 std::unique_ptr<BlockSolver> make_by_arms(const Equation& eq, const BlockLayout& layout,
                                           double limit, bool force) {
   if (!layout.body.row.empty() && layout.scale.row.empty())
     throw std::invalid_argument("a body scale without the block's scale");
-  if (layout.scale.row.empty()) return make_hub_block(eq, layout, limit, force);
-  const size_t nb = layout.eliminate, nh = layout.hard.size();
-  if (!uniform(layout.scale.column, nb)) return nullptr;  // prismatic joints: dense
-  if (eq.damping2 != 0.0)
-    for (size_t i = nh; i < layout.scale.row.size(); ++i)
-      if (layout.scale.row[i] != 1.0) return nullptr;
-  auto hub = std::make_unique<ScaledHub>(eq, layout, limit, force);
-  if (!hub->ok()) return nullptr;
-  return hub;
+  if (!layout.scale.row.empty()) {
+    const size_t nb = layout.eliminate, nh = layout.hard.size();
+    if (!uniform(layout.scale.column, nb)) return nullptr;  // prismatic joints: dense
+    if (eq.damping2 != 0.0)
+      for (size_t i = nh; i < layout.scale.row.size(); ++i)
+        if (layout.scale.row[i] != 1.0) return nullptr;
+  }
+  return make_hub_block(eq, layout, limit, force);
 }
 
 }  // namespace

@@ -265,6 +265,26 @@ struct Step::Impl {
   Eigen::Matrix<double, 6, 6> ratio_weights;  ///< K of the arm-inertia ratio
   bool has_ratio = false;
   double last_ratio = kNaN;
+  /// Each joint's body: mass, centre of mass and rotational inertia about it (joint axes).
+  struct Body {
+    double mass = 0.0;
+    Eigen::Vector3d lever = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+  };
+  /// A subtree's composite inertia about the root joint's origin, world axes (momentum()).
+  struct Composite {
+    double mass = 0.0;
+    Eigen::Vector3d first = Eigen::Vector3d::Zero();     ///< mass times centre of mass
+    double inertia[6] = {};  ///< rotational, about the origin: xx, yy, zz, xy, xz, yz
+  };
+  std::vector<Body> bodies;
+  std::vector<Composite> world, composite;  ///< per joint: its body's, its subtree's
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  std::vector<Vector6> force0, dacc, force;  ///< per joint (world axes, about origin)
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< the root joint's origin
+  /// RNEA from the bodies' pass (rnea_world()): not with mimic joints (data.J has
+  /// extra columns) nor for a closed chain (its wrench distribution reads RNEA's data).
+  bool world_rnea = false;
   Eigen::Map<const Vector> map(const double* p, Index n) const { return {p, n}; }
 
   Impl(const Model& m, const StepSpec& s)
@@ -352,6 +372,16 @@ struct Step::Impl {
       if (s.wrench.object_joint <= 0 || s.wrench.object_joint >= static_cast<long>(model.njoints))
         throw std::invalid_argument("wrench distribution: bad object joint");
     }
+    for (pinocchio::JointIndex j = 0; j < static_cast<pinocchio::JointIndex>(model.njoints); ++j) {
+      const auto& y = model.inertias[j];
+      bodies.push_back(Body{y.mass(), y.lever(), y.inertia().matrix()});
+    }
+    world.resize(model.njoints);
+    composite.resize(model.njoints);
+    force0.assign(model.njoints, Vector6::Zero());
+    dacc.assign(model.njoints, Vector6::Zero());
+    force.assign(model.njoints, Vector6::Zero());
+    world_rnea = model.nvExtended == model.nv && !wrench;
     if (!s.q_ref.empty() && static_cast<Index>(s.q_ref.size()) != model.nq)
       throw std::invalid_argument("q_ref must have nq entries");
     q_ref = s.q_ref.empty() ? Vector::Zero(model.nq) : map(s.q_ref.data(), model.nq).eval();
@@ -378,8 +408,10 @@ struct Step::Impl {
     // then the joint Jacobians (the frames' rows)
     pinocchio::forwardKinematics(model, data, q_, v_, zero);
     pinocchio::computeJointJacobians(model, data);
+    const bool own_momentum = pass.centroidal && model.nvExtended == model.nv;
+    if (world_rnea || own_momentum) bodies_pass();
     if (pass.centroidal) {
-      if (model.nvExtended == model.nv) {
+      if (own_momentum) {
         momentum();
       } else {  // mimic joints: data.J has extra columns; let Pinocchio map them
         pinocchio::computeCentroidalMomentumTimeVariation(model, data);
@@ -392,37 +424,163 @@ struct Step::Impl {
     }
   }
 
-  /// The momentum rows from the placements, velocities, accelerations at qdd = 0 and
-  /// joint Jacobians already in data, in one pass over the joints: A_g (Eq. 6), each
-  /// subtree's composite inertia (world frame) acting on its joint's columns, and its
-  /// drift A_g-dot v, the sum of the bodies' momentum rates at qdd = 0; both moved to
-  /// the centre of mass. Pinocchio's computeCentroidalMap and
-  /// computeCentroidalMomentumTimeVariation compute the same with a kinematics pass and
-  /// a backward pass of their own.
-  void momentum() {
-    pinocchio::Force rate = pinocchio::Force::Zero();  // world axes, about the origin
-    data.oYcrb[0].setZero();
-    for (pinocchio::JointIndex i = 1; i < static_cast<pinocchio::JointIndex>(model.njoints); ++i) {
-      const auto& inertia = model.inertias[i];
-      const pinocchio::Force h = inertia * data.v[i];
-      rate += data.oMi[i].act(inertia * data.a[i] + data.v[i].cross(h));
-      data.oYcrb[i] = data.oMi[i].act(inertia);
-    }
-    for (pinocchio::JointIndex i = model.njoints - 1; i > 0; --i) {
-      const auto& composite = data.oYcrb[i];
-      for (int k = 0; k < model.nvs[i]; ++k) {
-        const Index c = model.idx_vs[i] + k;
-        data.Ag.col(c) = (composite * pinocchio::Motion(data.J.col(c))).toVector();
+  /// Each body's inertia in world axes about the root joint's origin ``o`` (``world``),
+  /// and its inertial force at qdd = 0, ``I a + v x* I v`` (``force0``, world axes, about
+  /// ``o``), from the placements, velocities and accelerations in data: what the
+  /// momentum rows (their composite inertias and drift) and RNEA (rnea_world()) both
+  /// need. Every quantity about ``o``, not the world's origin, whose distance would
+  /// cancel in the move to the centre of mass.
+  void bodies_pass() {
+    using V3 = Eigen::Vector3d;
+    using M3 = Eigen::Matrix3d;
+    const auto nj = static_cast<pinocchio::JointIndex>(model.njoints);
+    origin = nj > 1 ? V3(data.oMi[1].translation()) : V3::Zero();
+    for (pinocchio::JointIndex i = 1; i < nj; ++i) {
+      const Body& body = bodies[i];
+      const double m = body.mass;
+      const V3& c = body.lever;
+      const M3& ic = body.inertia;  // about the body's centre of mass, joint axes
+      const auto& v = data.v[i];
+      const auto& acc = data.a[i];
+      const V3 w = v.angular(), vl = v.linear();
+      // h = I v, f = I a + v x* h (joint frame)
+      const V3 hl = m * (vl + w.cross(c));
+      const V3 ha = ic * w + c.cross(hl);
+      const V3 aw = acc.angular();
+      V3 fl = m * (acc.linear() + aw.cross(c));
+      V3 fa = ic * aw + c.cross(fl);
+      fa += w.cross(ha) + vl.cross(hl);
+      fl += w.cross(hl);
+      const M3& r = data.oMi[i].rotation();
+      const V3 p = data.oMi[i].translation() - origin;
+      const V3 wl = r * fl;
+      const V3 wa = r * fa + p.cross(wl);
+      double* f0 = force0[i].data();
+      for (int k = 0; k < 3; ++k) {
+        f0[k] = wl[k];
+        f0[3 + k] = wa[k];
       }
-      data.oYcrb[model.parents[i]] += composite;
+      const V3 cw = r * c + p;
+      // R I_c R^T + m (|cw|^2 1 - cw cw^T): six entries (xx, yy, zz, xy, xz, yz)
+      const M3 ri = r * ic;
+      const V3 mc = m * cw;
+      const double s2 = mc.dot(cw);
+      Composite& y = world[i];
+      y.mass = m;
+      y.first = mc;
+      y.inertia[0] = ri.row(0).dot(r.row(0)) + s2 - mc[0] * cw[0];
+      y.inertia[1] = ri.row(1).dot(r.row(1)) + s2 - mc[1] * cw[1];
+      y.inertia[2] = ri.row(2).dot(r.row(2)) + s2 - mc[2] * cw[2];
+      y.inertia[3] = ri.row(0).dot(r.row(1)) - mc[0] * cw[1];
+      y.inertia[4] = ri.row(0).dot(r.row(2)) - mc[0] * cw[2];
+      y.inertia[5] = ri.row(1).dot(r.row(2)) - mc[1] * cw[2];
     }
-    const Eigen::Vector3d com = data.oYcrb[0].lever();
+  }
+
+  /// The momentum rows from the bodies' pass (bodies_pass()) and the joint Jacobians,
+  /// in one backward pass over the joints: A_g (Eq. 6), each subtree's composite
+  /// inertia acting on its joint's columns, and its drift A_g-dot v, the sum of the
+  /// bodies' inertial forces at qdd = 0; both moved to the centre of mass. A composite
+  /// inertia is a mass, a first moment and a rotational inertia about ``o`` (world
+  /// axes), so that a subtree's is the sum of its bodies'. Pinocchio's
+  /// computeCentroidalMap and computeCentroidalMomentumTimeVariation compute the same
+  /// with a kinematics pass and a backward pass of their own.
+  void momentum() {
+    using V3 = Eigen::Vector3d;
+    const auto nj = static_cast<pinocchio::JointIndex>(model.njoints);
+    const V3& o = origin;
+    Eigen::Matrix<double, 6, 1> rate = Eigen::Matrix<double, 6, 1>::Zero();  // about o
+    for (pinocchio::JointIndex i = 1; i < nj; ++i) {
+      composite[i] = world[i];
+      rate += force0[i];
+    }
+    composite[0] = Composite{};
+    for (pinocchio::JointIndex i = nj - 1; i > 0; --i) {
+      const Composite& y = composite[i];
+      const double* in = y.inertia;
+      for (int k = 0; k < model.nvs[i]; ++k) {
+        const Index col = model.idx_vs[i] + k;
+        double* ag = data.Ag.col(col).data();
+        const double* jc = data.J.col(col).data();  // world axes, at the world origin
+        const V3 w(jc[3], jc[4], jc[5]);
+        const V3 vo = V3(jc[0], jc[1], jc[2]) + w.cross(o);
+        const V3 lin = y.mass * vo + w.cross(y.first);
+        const V3 ang = V3(in[0] * w[0] + in[3] * w[1] + in[4] * w[2],
+                          in[3] * w[0] + in[1] * w[1] + in[5] * w[2],
+                          in[4] * w[0] + in[5] * w[1] + in[2] * w[2]) + y.first.cross(vo);
+        for (int a = 0; a < 3; ++a) {
+          ag[a] = lin[a];
+          ag[3 + a] = ang[a];
+        }
+      }
+      Composite& parent = composite[model.parents[i]];
+      parent.mass += y.mass;
+      parent.first += y.first;
+      for (int a = 0; a < 6; ++a) parent.inertia[a] += in[a];
+    }
+    const Composite& all = composite[0];
+    const V3 g = all.mass > 0.0 ? V3(all.first / all.mass) : V3::Zero();  // com - o
     for (Index c = 0; c < model.nv; ++c) {
-      const Eigen::Vector3d linear = data.Ag.col(c).head<3>();
-      data.Ag.col(c).tail<3>() += linear.cross(com);
+      auto ag = data.Ag.col(c);
+      const V3 linear = ag.head<3>();
+      ag.tail<3>() += linear.cross(g);
     }
-    data.dhg = rate;
-    data.dhg.angular() += rate.linear().cross(com);
+    const V3 rate_l = rate.head<3>();
+    data.dhg.linear() = rate_l;
+    data.dhg.angular() = rate.tail<3>() + rate_l.cross(g);
+  }
+
+  /// Inverse dynamics (RNEA) at ``qdd_`` from the bodies' pass into data.tau, in world
+  /// axes about ``o``: a body's spatial acceleration is its parent's plus its joint's
+  /// Jacobian columns times qdd (and, at the root, minus gravity) over its acceleration
+  /// at qdd = 0, so its inertial force is ``force0 + I (that difference)``; a joint's
+  /// force is its subtree's sum, and its torque the force on its Jacobian columns.
+  /// Pinocchio's rnea() does the same from the joint placements up, with joint-frame
+  /// transforms at every step.
+  void rnea_world(const Vector& qdd_) {
+    using V3 = Eigen::Vector3d;
+    const auto nj = static_cast<pinocchio::JointIndex>(model.njoints);
+    const V3& o = origin;
+    // -gravity at o: the base acceleration of RNEA (a uniform field: the same everywhere)
+    const V3 g_ang = -model.gravity.angular();
+    const V3 g_lin = -model.gravity.linear() + g_ang.cross(o);
+    for (int k = 0; k < 3; ++k) {
+      dacc[0][k] = g_lin[k];
+      dacc[0][3 + k] = g_ang[k];
+    }
+    for (pinocchio::JointIndex i = 1; i < nj; ++i) {
+      V3 al = dacc[model.parents[i]].head<3>(), aa = dacc[model.parents[i]].tail<3>();
+      for (int k = 0; k < model.nvs[i]; ++k) {
+        const Index col = model.idx_vs[i] + k;
+        const double* jc = data.J.col(col).data();
+        const V3 w(jc[3], jc[4], jc[5]);
+        const V3 vo = V3(jc[0], jc[1], jc[2]) + w.cross(o);
+        const double x = qdd_[col];
+        al += x * vo;
+        aa += x * w;
+      }
+      dacc[i].head<3>() = al;
+      dacc[i].tail<3>() = aa;
+      const Composite& y = world[i];
+      const double* in = y.inertia;
+      const V3 fl = y.mass * al + aa.cross(y.first);
+      const V3 fa = V3(in[0] * aa[0] + in[3] * aa[1] + in[4] * aa[2],
+                       in[3] * aa[0] + in[1] * aa[1] + in[5] * aa[2],
+                       in[4] * aa[0] + in[5] * aa[1] + in[2] * aa[2]) + y.first.cross(al);
+      force[i].head<3>() = force0[i].head<3>() + fl;
+      force[i].tail<3>() = force0[i].tail<3>() + fa;
+    }
+    for (pinocchio::JointIndex i = nj - 1; i > 0; --i) {
+      const auto& f = force[i];
+      for (int k = 0; k < model.nvs[i]; ++k) {
+        const Index col = model.idx_vs[i] + k;
+        const double* jc = data.J.col(col).data();
+        const V3 w(jc[3], jc[4], jc[5]);
+        const V3 vo = V3(jc[0], jc[1], jc[2]) + w.cross(o);
+        data.tau[col] = vo.dot(f.head<3>()) + w.dot(f.tail<3>());
+      }
+      force[model.parents[i]] += f;
+    }
   }
 
   /// Rows of every source into the Equation: hard h = target - drift, task t = a_des - drift.
@@ -551,7 +709,10 @@ struct Step::Impl {
     const double cond = solver->solve(*eq, qdd);
     lap(2);
     // inverse dynamics at the planned accelerations, full state (Eq. 12's last step)
-    pinocchio::rnea(model, data, q, *vm, qdd);
+    if (world_rnea)
+      rnea_world(qdd);
+    else
+      pinocchio::rnea(model, data, q, *vm, qdd);
     lap(3);
     Eigen::Map<Vector> f(force, model.nv);
     f = data.tau;
