@@ -62,8 +62,8 @@ BACKENDS = ("auto", "native", "python")
 #: "free-drift" (the body's torque-free motion, ``(S^T I S) qdd_b = -S^T (v x* I v)``
 #: with ``I`` its spatial inertia about the body frame origin).
 BODY_MOTIONS = ("constant-twist", "zero", "free-drift")
-#: Methods of structured blocks: "auto" (by arms when they split into independent arms
-#: and have more than 18 task rows, else dense), or either one forced.
+#: Methods of structured blocks: "auto" (by arms when they split into two or more
+#: independent arms, else dense), or either one forced.
 METHODS = ("auto", "eliminate", "hub")
 #: The stages of a compiled step (NativeStep.time_stages).
 STAGES = ("kinematics", "rows", "solve", "rnea", "wrenches")

@@ -49,8 +49,8 @@ def test_solver_names():
              (FullOrderController(planar, endpoint_tasks(planar)), "lu"),
              (FullOrderController(dual, endpoint_tasks(dual, "pose")), "kkt"),
              (FullOrderController(dual, endpoint_tasks(dual), thrusters=True), "least-norm"),
-             (structured(planar, "xy"), "eliminate/lu"),
-             (structured(dual, "pose"), "eliminate/least-norm"),
+             (structured(planar, "xy"), "hub/lu"),
+             (structured(dual, "pose"), "hub/least-norm"),
              (structured(ffct.load(family_name(4)), "pose"), "hub/least-norm"),
              (structured(sc7, "pose"), "eliminate/least-norm")]
     for controller, name in cases:

@@ -776,9 +776,9 @@ std::unique_ptr<BlockSolver> make_hub_block(const Equation& eq, const BlockLayou
   std::vector<Block> arms = decompose(groups, rest, &unused);
   for (const Block& b : arms)
     if (b.rows.size() > b.columns.size() || b.columns.empty()) return nullptr;
-  // below about this many task rows the dense elimination costs less (benchmarks/bench_native.py)
-  constexpr size_t kDenseRowsMax = 18;
-  if (!force && (arms.size() < 2 || rows.size() <= kDenseRowsMax)) return nullptr;
+  // one arm: the dense elimination costs as much (benchmarks/bench_native.py); two or
+  // more: the hub costs less, from two 3-row arms on
+  if (!force && arms.size() < 2) return nullptr;
   if (nb == 6) return std::make_unique<HubBlock<6>>(eq, layout, arms, std::move(unused), cond_limit);
   if (nb == 3) return std::make_unique<HubBlock<3>>(eq, layout, arms, std::move(unused), cond_limit);
   return nullptr;

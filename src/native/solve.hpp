@@ -38,7 +38,7 @@ class Solver {
 };
 
 /// How structured blocks are solved: "auto" (by arms when the block's task rows split
-/// into independent arms and are more than 18, "hub", else densely, "eliminate"), or
+/// into two or more independent arms, "hub", else densely, "eliminate"), or
 /// either one forced.
 /// ``cond_limit`` is the controller's: the hub solver certifies its verdict against it
 /// and hands a doubtful step to the dense elimination, whose estimate is the reference's.

@@ -280,11 +280,13 @@ struct Step::Impl {
   std::vector<Body> bodies;
   std::vector<Composite> world, composite;  ///< per joint: its body's, its subtree's
   using Vector6 = Eigen::Matrix<double, 6, 1>;
-  std::vector<Vector6> force0, dacc, force;  ///< per joint (world axes, about origin)
-  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< the root joint's origin
-  /// RNEA from the bodies' pass (rnea_world()): not with mimic joints (data.J has
-  /// extra columns) nor for a closed chain (its wrench distribution reads RNEA's data).
-  bool world_rnea = false;
+  std::vector<Vector6> force0, dacc, force;  ///< per joint, in its frame (rnea_local())
+  Vector6 rate0 = Vector6::Zero();           ///< the bodies' forces at qdd = 0, world, about o
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< o: the root joint's origin
+  std::vector<double> subspace;  ///< each v column's motion subspace column S (6), joint frame
+  /// RNEA from the bodies' pass (rnea_local()): for joints whose S is constant in their
+  /// frame; not for a closed chain (its wrench distribution reads rnea()'s data).
+  bool fast_rnea = false;
   Eigen::Map<const Vector> map(const double* p, Index n) const { return {p, n}; }
 
   Impl(const Model& m, const StepSpec& s)
@@ -381,7 +383,7 @@ struct Step::Impl {
     force0.assign(model.njoints, Vector6::Zero());
     dacc.assign(model.njoints, Vector6::Zero());
     force.assign(model.njoints, Vector6::Zero());
-    world_rnea = model.nvExtended == model.nv && !wrench;
+    fast_rnea = !wrench && constant_subspaces();
     if (!s.q_ref.empty() && static_cast<Index>(s.q_ref.size()) != model.nq)
       throw std::invalid_argument("q_ref must have nq entries");
     q_ref = s.q_ref.empty() ? Vector::Zero(model.nq) : map(s.q_ref.data(), model.nq).eval();
@@ -390,6 +392,33 @@ struct Step::Impl {
     zero = Vector::Zero(model.nv);
     qdd = Vector::Zero(model.nv);
     drift = Vector::Zero(6);
+  }
+
+  /// Whether every joint's motion subspace S is constant in its frame (the joint types
+  /// below), and if so S of every v column in ``subspace``.
+  bool constant_subspaces() {
+    static const char* const kConstant[] = {
+        "JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned",
+        "JointModelRUBX", "JointModelRUBY", "JointModelRUBZ",
+        "JointModelRevoluteUnboundedUnaligned", "JointModelPX", "JointModelPY", "JointModelPZ",
+        "JointModelPrismaticUnaligned", "JointModelFreeFlyer", "JointModelPlanar",
+        "JointModelSpherical", "JointModelTranslation", "JointModelHX", "JointModelHY",
+        "JointModelHZ", "JointModelHelicalUnaligned"};
+    if (model.nvExtended != model.nv) return false;
+    for (pinocchio::JointIndex i = 1; i < static_cast<pinocchio::JointIndex>(model.njoints); ++i) {
+      const std::string name = model.joints[i].shortname();
+      if (std::find(std::begin(kConstant), std::end(kConstant), name) == std::end(kConstant))
+        return false;
+    }
+    Data scratch(model);
+    pinocchio::forwardKinematics(model, scratch, pinocchio::neutral(model));
+    subspace.assign(6 * model.nv, 0.0);
+    for (pinocchio::JointIndex i = 1; i < static_cast<pinocchio::JointIndex>(model.njoints); ++i) {
+      const Eigen::Matrix<double, 6, Eigen::Dynamic> s = scratch.joints[i].S().matrix();
+      for (int k = 0; k < model.nvs[i]; ++k)
+        for (int a = 0; a < 6; ++a) subspace[6 * (model.idx_vs[i] + k) + a] = s(a, k);
+    }
+    return true;
   }
 
   std::vector<RowGroup> groups(const std::vector<std::unique_ptr<RowSource>>& sources) const {
@@ -409,7 +438,7 @@ struct Step::Impl {
     pinocchio::forwardKinematics(model, data, q_, v_, zero);
     pinocchio::computeJointJacobians(model, data);
     const bool own_momentum = pass.centroidal && model.nvExtended == model.nv;
-    if (world_rnea || own_momentum) bodies_pass();
+    if (fast_rnea || own_momentum) bodies_pass(own_momentum);
     if (pass.centroidal) {
       if (own_momentum) {
         momentum();
@@ -424,17 +453,18 @@ struct Step::Impl {
     }
   }
 
-  /// Each body's inertia in world axes about the root joint's origin ``o`` (``world``),
-  /// and its inertial force at qdd = 0, ``I a + v x* I v`` (``force0``, world axes, about
-  /// ``o``), from the placements, velocities and accelerations in data: what the
-  /// momentum rows (their composite inertias and drift) and RNEA (rnea_world()) both
-  /// need. Every quantity about ``o``, not the world's origin, whose distance would
-  /// cancel in the move to the centre of mass.
-  void bodies_pass() {
+  /// Each body's inertial force at qdd = 0, ``I a + v x* I v``, in its joint's frame
+  /// (``force0``: RNEA's body forces at qdd = 0, from the velocities and accelerations
+  /// in data); with momentum rows (``centroidal``) also, in world axes about the root
+  /// joint's origin ``o``, their sum (``rate0``) and each body's inertia (``world``):
+  /// what the momentum rows' drift and composite inertias are made of. About ``o``, not
+  /// the world's origin, whose distance would cancel in the move to the centre of mass.
+  void bodies_pass(bool centroidal) {
     using V3 = Eigen::Vector3d;
     using M3 = Eigen::Matrix3d;
     const auto nj = static_cast<pinocchio::JointIndex>(model.njoints);
     origin = nj > 1 ? V3(data.oMi[1].translation()) : V3::Zero();
+    rate0.setZero();
     for (pinocchio::JointIndex i = 1; i < nj; ++i) {
       const Body& body = bodies[i];
       const double m = body.mass;
@@ -451,15 +481,14 @@ struct Step::Impl {
       V3 fa = ic * aw + c.cross(fl);
       fa += w.cross(ha) + vl.cross(hl);
       fl += w.cross(hl);
+      force0[i].head<3>() = fl;
+      force0[i].tail<3>() = fa;
+      if (!centroidal) continue;
       const M3& r = data.oMi[i].rotation();
       const V3 p = data.oMi[i].translation() - origin;
       const V3 wl = r * fl;
-      const V3 wa = r * fa + p.cross(wl);
-      double* f0 = force0[i].data();
-      for (int k = 0; k < 3; ++k) {
-        f0[k] = wl[k];
-        f0[3 + k] = wa[k];
-      }
+      rate0.head<3>() += wl;
+      rate0.tail<3>() += r * fa + p.cross(wl);
       const V3 cw = r * c + p;
       // R I_c R^T + m (|cw|^2 1 - cw cw^T): six entries (xx, yy, zz, xy, xz, yz)
       const M3 ri = r * ic;
@@ -489,11 +518,7 @@ struct Step::Impl {
     using V3 = Eigen::Vector3d;
     const auto nj = static_cast<pinocchio::JointIndex>(model.njoints);
     const V3& o = origin;
-    Eigen::Matrix<double, 6, 1> rate = Eigen::Matrix<double, 6, 1>::Zero();  // about o
-    for (pinocchio::JointIndex i = 1; i < nj; ++i) {
-      composite[i] = world[i];
-      rate += force0[i];
-    }
+    for (pinocchio::JointIndex i = 1; i < nj; ++i) composite[i] = world[i];
     composite[0] = Composite{};
     for (pinocchio::JointIndex i = nj - 1; i > 0; --i) {
       const Composite& y = composite[i];
@@ -525,61 +550,62 @@ struct Step::Impl {
       const V3 linear = ag.head<3>();
       ag.tail<3>() += linear.cross(g);
     }
-    const V3 rate_l = rate.head<3>();
+    const V3 rate_l = rate0.head<3>();
     data.dhg.linear() = rate_l;
-    data.dhg.angular() = rate.tail<3>() + rate_l.cross(g);
+    data.dhg.angular() = rate0.tail<3>() + rate_l.cross(g);
   }
 
-  /// Inverse dynamics (RNEA) at ``qdd_`` from the bodies' pass into data.tau, in world
-  /// axes about ``o``: a body's spatial acceleration is its parent's plus its joint's
-  /// Jacobian columns times qdd (and, at the root, minus gravity) over its acceleration
-  /// at qdd = 0, so its inertial force is ``force0 + I (that difference)``; a joint's
-  /// force is its subtree's sum, and its torque the force on its Jacobian columns.
-  /// Pinocchio's rnea() does the same from the joint placements up, with joint-frame
-  /// transforms at every step.
-  void rnea_world(const Vector& qdd_) {
+  /// Inverse dynamics (RNEA) at ``qdd_`` into data.tau from the bodies' forces at
+  /// qdd = 0 (bodies_pass()) and the placements of the kinematics pass: Pinocchio's
+  /// rnea() less what that pass already did (the joints' transforms and velocities, the
+  /// velocity terms of the accelerations and forces). Joint frames, as Pinocchio's:
+  /// the acceleration a body adds over qdd = 0 is its parent's, moved, plus its joint's
+  /// S qdd (the root's parent: minus gravity), its force ``force0`` plus ``I`` times that;
+  /// a joint's torque is ``S^T`` its subtree's force.
+  void rnea_local(const Vector& qdd_) {
     using V3 = Eigen::Vector3d;
+    using M3 = Eigen::Matrix3d;
     const auto nj = static_cast<pinocchio::JointIndex>(model.njoints);
-    const V3& o = origin;
-    // -gravity at o: the base acceleration of RNEA (a uniform field: the same everywhere)
-    const V3 g_ang = -model.gravity.angular();
-    const V3 g_lin = -model.gravity.linear() + g_ang.cross(o);
-    for (int k = 0; k < 3; ++k) {
-      dacc[0][k] = g_lin[k];
-      dacc[0][3 + k] = g_ang[k];
-    }
+    dacc[0].head<3>() = -model.gravity.linear();
+    dacc[0].tail<3>() = -model.gravity.angular();
     for (pinocchio::JointIndex i = 1; i < nj; ++i) {
-      V3 al = dacc[model.parents[i]].head<3>(), aa = dacc[model.parents[i]].tail<3>();
+      const M3& r = data.liMi[i].rotation();
+      const V3& t = data.liMi[i].translation();
+      const Vector6& ap = dacc[model.parents[i]];
+      const V3 apw = ap.tail<3>();
+      V3 w = r.transpose() * apw;
+      V3 l = r.transpose() * (ap.head<3>() - t.cross(apw));
+      const Index col0 = model.idx_vs[i];
       for (int k = 0; k < model.nvs[i]; ++k) {
-        const Index col = model.idx_vs[i] + k;
-        const double* jc = data.J.col(col).data();
-        const V3 w(jc[3], jc[4], jc[5]);
-        const V3 vo = V3(jc[0], jc[1], jc[2]) + w.cross(o);
-        const double x = qdd_[col];
-        al += x * vo;
-        aa += x * w;
+        const double* sk = subspace.data() + 6 * (col0 + k);
+        const double x = qdd_[col0 + k];
+        for (int a = 0; a < 3; ++a) {
+          l[a] += sk[a] * x;
+          w[a] += sk[3 + a] * x;
+        }
       }
-      dacc[i].head<3>() = al;
-      dacc[i].tail<3>() = aa;
-      const Composite& y = world[i];
-      const double* in = y.inertia;
-      const V3 fl = y.mass * al + aa.cross(y.first);
-      const V3 fa = V3(in[0] * aa[0] + in[3] * aa[1] + in[4] * aa[2],
-                       in[3] * aa[0] + in[1] * aa[1] + in[5] * aa[2],
-                       in[4] * aa[0] + in[5] * aa[1] + in[2] * aa[2]) + y.first.cross(al);
+      dacc[i].head<3>() = l;
+      dacc[i].tail<3>() = w;
+      const Body& body = bodies[i];
+      const V3 fl = body.mass * (l - body.lever.cross(w));
       force[i].head<3>() = force0[i].head<3>() + fl;
-      force[i].tail<3>() = force0[i].tail<3>() + fa;
+      force[i].tail<3>() = force0[i].tail<3>() + body.inertia * w + body.lever.cross(fl);
     }
     for (pinocchio::JointIndex i = nj - 1; i > 0; --i) {
-      const auto& f = force[i];
+      const Vector6& f = force[i];
+      const Index col0 = model.idx_vs[i];
       for (int k = 0; k < model.nvs[i]; ++k) {
-        const Index col = model.idx_vs[i] + k;
-        const double* jc = data.J.col(col).data();
-        const V3 w(jc[3], jc[4], jc[5]);
-        const V3 vo = V3(jc[0], jc[1], jc[2]) + w.cross(o);
-        data.tau[col] = vo.dot(f.head<3>()) + w.dot(f.tail<3>());
+        const double* sk = subspace.data() + 6 * (col0 + k);
+        double tau = 0.0;
+        for (int a = 0; a < 6; ++a) tau += sk[a] * f[a];
+        data.tau[col0 + k] = tau;
       }
-      force[model.parents[i]] += f;
+      const M3& r = data.liMi[i].rotation();
+      const V3& t = data.liMi[i].translation();
+      const V3 fl = r * f.head<3>();
+      Vector6& fp = force[model.parents[i]];
+      fp.head<3>() += fl;
+      fp.tail<3>() += r * f.tail<3>() + t.cross(fl);
     }
   }
 
@@ -709,8 +735,8 @@ struct Step::Impl {
     const double cond = solver->solve(*eq, qdd);
     lap(2);
     // inverse dynamics at the planned accelerations, full state (Eq. 12's last step)
-    if (world_rnea)
-      rnea_world(qdd);
+    if (fast_rnea)
+      rnea_local(qdd);
     else
       pinocchio::rnea(model, data, q, *vm, qdd);
     lap(3);
