@@ -49,14 +49,6 @@ namespace ffct::native {
 
 namespace {
 
-// The arms' kernels are also compiled for x86-64-v3 (AVX2, FMA), chosen at load time
-// where the processor has it (GCC/Clang function multiversioning, glibc's ifunc); the
-// baseline version runs everywhere else, so the wheel stays portable.
-#if defined(__x86_64__) && defined(__GLIBC__) && (defined(__GNUC__) || defined(__clang__))
-#define FFCT_KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define FFCT_KERNEL_CLONES
-#endif
 
 /// LU with partial pivoting (LAPACK xGETF2's pivots and reciprocal scaling) of an
 /// N x N matrix in fixed storage, with the factored matrix's 1-norm and upper bounds
@@ -68,7 +60,7 @@ class SmallLu {
   /// Factor ``a`` (column-major, leading dimension ``lda``); returns the bound of
   /// cond_1, or, when that is above ``limit``, the exact cond_1 (+inf: singular; NaN:
   /// not finite). ``both``: bound |A^-1|_inf too (else only |A^-1|_1).
-  FFCT_KERNEL_CLONES double factor(const double* a, Index lda, double limit, bool both) {
+  FFCT_CLONES double factor(const double* a, Index lda, double limit, bool both) {
     norms_ = InverseNorms{};
     double anorm = 0.0;
     for (int j = 0; j < N; ++j) {
@@ -243,7 +235,7 @@ class RedundantArm final : public HubArm<NB> {
 
   void add(const Equation& eq, HubSums<NB>& sums) override { add_terms(eq, sums); }
 
-  FFCT_KERNEL_CLONES void add_terms(const Equation& eq, HubSums<NB>& sums) {
+  FFCT_CLONES void add_terms(const Equation& eq, HubSums<NB>& sums) {
     // plain loops over fixed trip counts (M, NB): the compiler unrolls and vectorizes
     // them; Eigen's small products would each be a call here
     const Index m = M == Eigen::Dynamic ? m_ : M, n = n_, k = NB + 1 + m;

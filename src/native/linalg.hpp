@@ -21,6 +21,17 @@
 #include <cmath>
 #include <limits>
 
+// ``FFCT_CLONES`` before a hot kernel: it is also compiled for x86-64-v3 (AVX2, FMA) and
+// that version chosen at load time where the processor has it (GCC's function
+// multiversioning through glibc's ifunc); the baseline version runs everywhere else, so
+// the wheel stays portable (no -march flag). Elsewhere: the baseline version only.
+#if defined(__x86_64__) && defined(__GLIBC__) && defined(__GNUC__) && !defined(__clang__) && \
+    __GNUC__ >= 11
+#define FFCT_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define FFCT_CLONES
+#endif
+
 namespace ffct::native {
 
 using Index = Eigen::Index;

@@ -459,7 +459,7 @@ struct Step::Impl {
   /// joint's origin ``o``, their sum (``rate0``) and each body's inertia (``world``):
   /// what the momentum rows' drift and composite inertias are made of. About ``o``, not
   /// the world's origin, whose distance would cancel in the move to the centre of mass.
-  void bodies_pass(bool centroidal) {
+  FFCT_CLONES void bodies_pass(bool centroidal) {
     using V3 = Eigen::Vector3d;
     using M3 = Eigen::Matrix3d;
     const auto nj = static_cast<pinocchio::JointIndex>(model.njoints);
@@ -514,7 +514,7 @@ struct Step::Impl {
   /// axes), so that a subtree's is the sum of its bodies'. Pinocchio's
   /// computeCentroidalMap and computeCentroidalMomentumTimeVariation compute the same
   /// with a kinematics pass and a backward pass of their own.
-  void momentum() {
+  FFCT_CLONES void momentum() {
     using V3 = Eigen::Vector3d;
     const auto nj = static_cast<pinocchio::JointIndex>(model.njoints);
     const V3& o = origin;
@@ -562,7 +562,7 @@ struct Step::Impl {
   /// the acceleration a body adds over qdd = 0 is its parent's, moved, plus its joint's
   /// S qdd (the root's parent: minus gravity), its force ``force0`` plus ``I`` times that;
   /// a joint's torque is ``S^T`` its subtree's force.
-  void rnea_local(const Vector& qdd_) {
+  FFCT_CLONES void rnea_local(const Vector& qdd_) {
     using V3 = Eigen::Vector3d;
     using M3 = Eigen::Matrix3d;
     const auto nj = static_cast<pinocchio::JointIndex>(model.njoints);
