@@ -52,15 +52,14 @@ class NativeBackend:
 
     def _compute_native(self: Any, q: object, v: object, a: np.ndarray, inputs: dict) -> Any:
         """``compute`` on the compiled step: the same numbers in one C++ call."""
-        extra = self._native_extra(inputs)
         try:
-            out = self._step(q, v, a, extra)
+            out = self._step(q, v, a, self._native_extra(inputs))
         except (ValueError, TypeError) as exc:  # sizes or types: the controller says which
             self._diagnose(q, v, a, inputs)
             raise ConfigurationError("inputs", str(exc).splitlines()[0]) from None
-        self.last_condition = out[2]
-        if not out[2] <= self.cond_limit:
-            self._condition_failed(out[2], q, v, a, inputs)
+        self.last_condition = cond = out[2]
+        if not cond <= self.cond_limit:
+            self._condition_failed(cond, q, v, a, inputs)
         return self._finish_native(out)
 
     def _native_extra(self: Any, inputs: dict) -> np.ndarray | None:

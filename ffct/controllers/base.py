@@ -128,6 +128,34 @@ class ControlResult:
         return out
 
 
+def _result_maker() -> Callable[[np.ndarray, np.ndarray, int, float | None], ControlResult]:
+    """``ControlResult(force, qdd, body_nv, arm_inertia_ratio=ratio)`` at half the cost.
+
+    The frozen dataclass's ``__init__`` sets each field through ``object.__setattr__``;
+    the slots' own descriptors do the same in a quarter of a microsecond less, which is
+    a tenth of a compiled step on a small robot.
+    """
+    slots = ControlResult.__dict__
+    set_force, set_qdd, set_nb, set_ratio = (
+        slots[name].__set__ for name in ("generalized_force", "qdd", "body_nv",
+                                         "arm_inertia_ratio"))
+    new = object.__new__
+
+    def result(force: np.ndarray, qdd: np.ndarray, body_nv: int,
+               ratio: float | None) -> ControlResult:
+        out = new(ControlResult)
+        set_force(out, force)
+        set_qdd(out, qdd)
+        set_nb(out, body_nv)
+        set_ratio(out, ratio)
+        return out
+
+    return result
+
+
+_result = _result_maker()
+
+
 def _stack(rows: list[Rows], nv: int) -> Rows:
     """Rows stacked in order (one source: as is)."""
     if len(rows) == 1:
@@ -348,7 +376,7 @@ class Controller(NativeBackend):
 
     def _finish_native(self, out: tuple) -> ControlResult:
         """The result from the compiled step's ``(force, qdd, cond, ratio)``."""
-        return ControlResult(out[0], out[1], self.nb, arm_inertia_ratio=self._native_ratio(out[3]))
+        return _result(out[0], out[1], self.nb, self._native_ratio(out[3]))
 
     def _native_ratio(self, value: float) -> float | None:
         """The indicator from the compiled step's value (:meth:`_indicator`): none here."""
