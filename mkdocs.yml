@@ -21,7 +21,9 @@ nav:
   - Controllers: controllers.md
   - Cooperative manipulation: cooperative.md
   - Simulation: simulation.md
+  - Output folders and long runs: outputs.md
   - Visualization: visualization.md
+  - ffct with MuJoCo and Basilisk: mujoco-basilisk.md
   - Reproducing the paper: reproduction.md
   - Benchmarks: benchmarks.md
   - Examples: examples.md
@@ -39,7 +41,9 @@ nav:
       - ffct.simulation: api/simulation.md
       - ffct.analysis: api/analysis.md
       - ffct.executor: api/executor.md
+      - ffct.progress: api/progress.md
       - ffct.report: api/report.md
+      - ffct.integrations: api/integrations.md
       - ffct.viz: api/viz.md
       - ffct.bench: api/bench.md
       - ffct.peers: api/peers.md

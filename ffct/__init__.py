@@ -40,11 +40,16 @@ from ffct.errors import (
     JointNotFoundError,
     JointSpeedLimitError,
     LinkInertialError,
+    LogFileError,
     MasslessJointError,
     MimicJointError,
+    MissingExtraError,
     ModelErrorWarning,
+    MujocoModelError,
     NativeUnavailableWarning,
     NotAffineError,
+    OutputFolderBusyError,
+    OutputFolderError,
     PlanarModelError,
     RecipeError,
     RobotFileChangedError,
@@ -194,11 +199,16 @@ __all__ = [
     "KnownBodyAccelerationController",
     "Limits",
     "LinkInertialError",
+    "LogFileError",
     "MasslessJointError",
     "MimicJointError",
+    "MissingExtraError",
     "ModelErrorWarning",
+    "MujocoModelError",
     "NativeUnavailableWarning",
     "NotAffineError",
+    "OutputFolderBusyError",
+    "OutputFolderError",
     "Payload",
     "PlanarModelError",
     "Posture",
@@ -241,6 +251,10 @@ __all__ = [
 
 
 def __getattr__(name: str) -> object:
+    if name == "mujoco":  # the MuJoCo adapter, ffct.integrations.mujoco (extra "mujoco")
+        value = importlib.import_module("ffct.mujoco")
+        globals()[name] = value
+        return value
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module 'ffct' has no attribute {name!r}")

@@ -284,6 +284,26 @@ class ConfigurationError(FfctError, ValueError):
         super().__init__(f"{what}: {reason}")
 
 
+class MissingExtraError(FfctError, ImportError):
+    """A feature needs an optional extra that is not installed (the message says which)."""
+
+    def __init__(self, feature: str, package: str, extra: str) -> None:
+        self.feature = feature
+        self.package = package
+        self.extra = extra
+        super().__init__(f"{feature} needs the '{package}' package: pip install "
+                         f"'ffct[{extra}]'")
+
+
+class MujocoModelError(FfctError, ValueError):
+    """A robot that MuJoCo cannot compile, or whose compiled model is not the robot's."""
+
+    def __init__(self, robot: str, reason: str) -> None:
+        self.robot = robot
+        self.reason = reason
+        super().__init__(f"MuJoCo model of '{robot}': {reason}")
+
+
 class TaskError(FfctError, ValueError):
     """A task set that cannot be solved as specified (over-determined, unknown kind...)."""
 
@@ -402,6 +422,51 @@ class SimulationDivergedError(FfctError, ArithmeticError):
             "closed loop is unstable or the integration is: lower the gains or raise the "
             "control rate (the PD loop needs a control rate well above its bandwidth), "
             "check the torque limits and the controller's model, or raise the physics rate")
+
+
+class OutputFolderError(FfctError, OSError):
+    """An output folder that ffct cannot write a run into as it stands.
+
+    Attributes:
+        path: The folder.
+        reason: What is wrong, and what to do.
+    """
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(f"output folder '{path}': {reason}")
+
+    def __str__(self) -> str:  # OSError would format a one-argument error as is: keep it so
+        return str(self.args[0])
+
+
+class OutputFolderBusyError(OutputFolderError):
+    """Another ffct run holds the output folder (its lock file is locked).
+
+    Attributes:
+        holder: Who holds it, as the lock file says (``"pid 1234, ffct simulate"``).
+    """
+
+    def __init__(self, path: str, holder: str) -> None:
+        self.holder = holder
+        super().__init__(path, f"in use by another ffct run ({holder}); wait until it "
+                               "finishes, or choose another --out")
+
+
+class LogFileError(FfctError, ValueError):
+    """A file that is not a simulation log written by ffct (or is damaged).
+
+    Attributes:
+        path: The file.
+        reason: What is wrong with it.
+    """
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(f"'{path}' is not a simulation log written by ffct simulate: "
+                         f"{reason}")
 
 
 class ControllerStopError(SimulationDivergedError):

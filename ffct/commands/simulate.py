@@ -18,6 +18,7 @@ from ffct.commands._args import (
     finite_float,
     non_negative_int,
     positive_float,
+    positive_int,
     robot_from_args,
 )
 from ffct.commands._output import RunOutput, progress_bar
@@ -78,6 +79,19 @@ def _configure(p: argparse.ArgumentParser) -> None:
                    help="rk4: the commutator-free Lie-group Runge-Kutta method of order 4 "
                         "(CF4) on pin.integrate; rkmk4: Runge-Kutta-Munthe-Kaas of order 4 "
                         "(a cross-check); euler: semi-implicit Euler")
+    p.add_argument("--log-every", type=positive_int, default=1, metavar="N",
+                   help="log every N-th control sample (and the last): bounds the memory and "
+                        "the files of long runs; the metrics are computed over the logged "
+                        "samples")
+    from ffct.simulation.plant import PLANTS
+
+    p.add_argument("--plant", default="pinocchio", choices=list(PLANTS),
+                   help="the truth model: pinocchio (ABA, ffct's Lie-group RK4) or mujoco "
+                        "(the robot's URDF/MJCF compiled by MuJoCo, its RK4; extra 'mujoco')")
+    p.add_argument("--live", action="store_true",
+                   help="stream the runs to a meshcat window in the browser as they are "
+                        "computed (extra 'viz'); without a display or a free port, write "
+                        "live.html instead")
     p.add_argument("--seed", type=non_negative_int, default=0,
                    help="seed of the sensor noise and the vision grid")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
@@ -108,9 +122,9 @@ def _bars(args: argparse.Namespace) -> Callable[[str], Any]:
     def start(label: str) -> Any:
         bar = progress_bar(args.duration, label, args.quiet, unit="s")
 
-        def update(t: float) -> None:
-            bar.update(max(0.0, t - bar.n))
-            if t >= args.duration - 1.5 / args.control_rate:
+        def update(t: float) -> None:  # t: the simulated time reached [s]
+            bar.update(max(0.0, min(t, args.duration) - bar.n))
+            if t >= args.duration - 0.5 / args.control_rate:
                 bar.close()
         return update
     return start
@@ -136,6 +150,18 @@ def _open_loop_deviation(robot: object, plan: object) -> float | None:
     except FfctError:
         return None
     return float(np.abs(err.T - np.eye(*err.T.shape)).max())
+
+
+def _live_viewer(args: argparse.Namespace, robot: object) -> Any:
+    """The live meshcat viewer of ``--live`` (or its HTML fallback, said in one line)."""
+    from ffct.viz.live import LiveViewer
+    from ffct.viz.runs import run_geometry
+
+    shown = args.robot if args.scenario == "cooperative" else robot
+    viewer = LiveViewer.for_robot(run_geometry(shown, args.scenario), quiet=args.quiet,
+                                  title=f"{args.scenario} / {args.robot}")
+    print(viewer.status)
+    return viewer
 
 
 def _failure(exc: Exception) -> dict[str, object]:
@@ -212,7 +238,7 @@ def _simulate(args: argparse.Namespace) -> int:
         imp = replace(imp, mass_error=args.mass_error)
     imp = replace(imp, seed=args.seed)
     settings = SimulationSettings(args.duration, args.physics_rate, args.control_rate,
-                                  args.integrator)
+                                  args.integrator, args.log_every)
     robot = _scenario_robot(args, loaded)
     bars = _bars(args)
     running = {"label": "", "stepped": False}  # the current run, and whether it stepped
@@ -226,10 +252,13 @@ def _simulate(args: argparse.Namespace) -> int:
             update(t)
         return progress
 
+    live = _live_viewer(args, loaded) if args.live else None
+
     def run(name: str, **kw: object) -> object:
         return run_scenario(args.scenario, robot, name, args.duration, kw.pop("imp", imp),
                             settings, progress=bar(kw.pop("label", name)), q0=q0, plan=plan,
-                            on_singular=args.on_singular, **kw)
+                            on_singular=args.on_singular, plant=args.plant,
+                            observer=live.observer(name) if live else None, **kw)
 
     results = {}
     failed: dict[str, dict[str, object]] = {}
@@ -245,7 +274,8 @@ def _simulate(args: argparse.Namespace) -> int:
                 comparison = compare_model_errors(args.scenario, robot, args.duration,
                                                   settings=settings,
                                                   progress=bar("full, +1% mass error"),
-                                                  runs=dict(results), q0=q0, plan=plan)
+                                                  runs=dict(results), q0=q0, plan=plan,
+                                                  plant=args.plant)
                 results["full, +1% mass error"] = comparison.runs["full-mass-error"]
         else:
             results[args.controller] = run(args.controller, body_motion=args.body_motion)
@@ -259,6 +289,8 @@ def _simulate(args: argparse.Namespace) -> int:
                          f"> {exc.limit:.3g}); choose another with --q, --angles or --start "
                          "(nothing written)") from None
     first = next(iter(results.values()))
+    for line in getattr(first.setup.plant, "notes", ()):
+        print(f"note: {line}")
     start_q = [float(x) for x in first.setup.q0]
     record = {**arguments_record(args), "q0": start_q}
     recipe = loaded.recipe.to_dict() if loaded.recipe is not None else None
@@ -274,20 +306,28 @@ def _simulate(args: argparse.Namespace) -> int:
                                                     - loaded.body_mass}}
     if plan is not None:
         summary["plan"] = {**plan.record(), "open_loop_max_T_minus_I": deviation}
-    with RunOutput(args.out, "simulate", record) as run:
+    compared = not args.no_plots and {"full", "simplified"} <= set(results)
+    n_files = (len(results) * (2 if args.no_plots else 4) + compared
+               + (2 if args.animate else 0) + 1)
+    with RunOutput(args.out, "simulate", record) as run, \
+            progress_bar(n_files, "writing", args.quiet, unit="file") as written:
         for name, res in results.items():
             stem = name.replace(", ", "_").replace(" ", "_").replace("%", "pct").replace("+", "")
             res.log.save_npz(run.dir / f"log_{stem}.npz")
             res.log.save_csv(run.dir / f"log_{stem}.csv")
+            written.update(2)
             summary[name] = {"metrics": asdict(res.metrics), "imperfections": imp.describe()}
             if not args.no_plots:
                 plots.plot_tracking(res.log, run.dir / f"tracking_{stem}.png")
+                written.update()
                 plots.plot_snapshots(res.log, res.setup.plant.robot,
                                      run.dir / f"snapshots_{stem}.png")
-        if not args.no_plots and {"full", "simplified"} <= set(results):
+                written.update()
+        if compared:
             plots.plot_error_comparison({"full-order": results["full"].log,
                                          "simplified": results["simplified"].log},
                                         run.dir / "errors_full_vs_simplified.png")
+            written.update()
         for name, failure in failed.items():
             summary[name] = {"failed": failure}
         if comparison is not None:
@@ -299,9 +339,13 @@ def _simulate(args: argparse.Namespace) -> int:
 
             shown = results.get("simplified") or next(iter(results.values()))
             for name in ("animation.html", "animation.gif"):
-                write_animation(shown.log, run.dir / name)
+                write_animation(shown.log, run.dir / name, quiet=args.quiet)
+                written.update()
+        if live is not None:
+            live.finish(run.dir)
         (run.dir / "metrics.json").write_text(json.dumps(summary, indent=2, default=str)
                                               + "\n", encoding="utf-8")
+        written.update()
     print(_metrics_table(results))
     print(f"real-time factor {first.metrics.real_time_factor:.1f}x "
           f"({first.metrics.wall_time:.2f} s for {args.duration:g} s simulated); momentum "

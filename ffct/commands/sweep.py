@@ -19,6 +19,7 @@ from ffct.commands._args import (
     robot_from_args,
 )
 from ffct.commands._output import RunOutput, progress_bar
+from ffct.progress import counter
 
 
 def _configure(p: argparse.ArgumentParser) -> None:
@@ -72,6 +73,23 @@ def _payloads(robot: object, specs: list[str]) -> object:
     return robot
 
 
+def _check_sweep_memory(points: int, m: int) -> None:
+    """Refuse ``--points`` whose results would not fit in memory, before allocating them.
+
+    Per point: the factor, the configuration index, T (m x m) and f_NL (m), float64,
+    about three copies alive at once (the workers' chunks, the result, its CSV rows).
+    """
+    from ffct.simulation.log import available_memory, format_bytes
+
+    per_point = 3 * 8 * (2 + m * m + m)
+    need, free = points * per_point, available_memory()
+    if free is not None and need > free:
+        raise UsageError(f"--points {points}: the sweep's results would need "
+                         f"{format_bytes(need)} ({per_point} bytes per point, T is {m} x {m}), "
+                         f"more than the {format_bytes(free)} of memory available; at most "
+                         f"{free // per_point:.3g} points here")
+
+
 @command("sweep", "T (Eq. 14) of a robot's endpoint tasks over a mass factor: CSV and plots",
          _configure)
 def _sweep(args: argparse.Namespace) -> int:
@@ -108,18 +126,11 @@ def _sweep(args: argparse.Namespace) -> int:
                          f"controller (condition number {exc.condition_number:.3g} > "
                          f"{exc.limit:.3g}); choose another with --q or --angles (nothing "
                          "written)") from None
+    _check_sweep_memory(args.points, len(setup.labels))
     factors = default_factors(args.points, args.low, args.high)
-    bar = progress_bar(0, f"{args.parameter} sweep", args.quiet, unit="chunk")
-
-    def progress(done: int, total: int) -> None:
-        bar.total = total
-        bar.update(done - bar.n)
-
-    try:
+    with progress_bar(len(factors), f"{args.parameter} sweep", args.quiet, unit="point") as bar:
         res = mass_sweep(setup, args.parameter, factors, executor=args.jobs,
-                         progress=progress, description=args.explicit_command)
-    finally:
-        bar.close()
+                         progress=counter(bar), description=args.explicit_command)
     bad = ~np.all(np.isfinite(res.T.reshape(len(res), -1)), axis=1)
     if bad.any():
         at = ", ".join(f"{f:.3g}" for f in res.factors[bad][:5])
@@ -129,15 +140,19 @@ def _sweep(args: argparse.Namespace) -> int:
                          "with --q or --angles (nothing written)")
     record = {**arguments_record(args),
               "robot_recipe": robot.recipe.to_dict() if robot.recipe is not None else None}
-    with RunOutput(args.out, "sweep", record) as run:
+    frames = list(dict.fromkeys(lbl.split(".")[0] for lbl in res.labels))
+    with RunOutput(args.out, "sweep", record) as run, \
+            progress_bar(1 + len(frames), "writing", args.quiet, unit="file") as written:
         csv = res.to_csv(run.dir / f"{robot.name}_{args.parameter}.csv")
+        written.update()
         lines = [f"{robot.name}: {args.controller} controller at {where}, {args.parameter} "
                  f"factor {factors[0]:g}..{factors[-1]:g} ({len(res)} points) -> "
                  f"{run.final(csv)}"]
-        for frame in dict.fromkeys(lbl.split(".")[0] for lbl in res.labels):
+        for frame in frames:
             block = res.select(frame)
             png = plot_sweep(block, run.dir / f"{robot.name}_{args.parameter}_{frame}.png",
                              title=f"{robot.name}: T of {frame} vs {args.parameter} factor")
+            written.update()
             dev = block.max_deviation
             k = block.nominal_point()
             within = block.within(0.03)

@@ -8,6 +8,7 @@ import numpy as np
 
 from ffct.analysis.monte_carlo import monte_carlo
 from ffct.analysis.plots import plot_histogram
+from ffct.progress import counter
 from ffct.report import shared, verdicts
 from ffct.report.context import ReportContext, SectionOutput
 from ffct.report.formatting import figure, pct, table
@@ -19,8 +20,10 @@ def build(ctx: ReportContext) -> SectionOutput:
     """Random configurations and model mass errors: which error is the larger."""
     case, _ = shared.nominal(ctx)
     spread_deg, sigma = 20.0, 0.01
-    mc = monte_carlo(case.setup, ctx.samples, spread=math.radians(spread_deg),
-                     mass_sigma=sigma, seed=ctx.seed, executor=ctx.executor).select(case.frame)
+    with ctx.bar(ctx.samples, "Monte Carlo", "sample") as b:
+        mc = monte_carlo(case.setup, ctx.samples, spread=math.radians(spread_deg),
+                         mass_sigma=sigma, seed=ctx.seed, executor=ctx.executor,
+                         progress=counter(b)).select(case.frame)
     ok = mc.valid
     simp, mass, both = (mc.simplification_error[ok], mc.mass_error_error[ok],
                         mc.both_error[ok])
@@ -35,6 +38,11 @@ def build(ctx: ReportContext) -> SectionOutput:
     def q(x: np.ndarray, p: float) -> str:
         return pct(float(np.quantile(x, p)), 3)
 
+    smaller = int(np.sum(simp < mass))
+    verdict = verdicts.fraction(smaller, int(ok.sum()), "random samples",
+                                units="share of random states where the simplification's "
+                                      "open-loop max |T - I| is below the 1% mass error's")
+    lo, hi = verdict.ci95  # type: ignore[misc]
     rows = [(label, q(x, 0.5), q(x, 0.95), pct(float(x.max()), 3))
             for label, x in (("simplified controller, exact masses", simp),
                              (f"full-order controller, masses off by {pct(sigma, 0)} "
@@ -50,13 +58,14 @@ def build(ctx: ReportContext) -> SectionOutput:
         "",
         table(["open-loop error of the moved arm", "median", "95th percentile", "max"], rows),
         "",
-        f"The simplification's error is the smaller one in {pct(frac, 0)} of the samples.",
+        f"The simplification's error is the smaller one in {pct(frac, 0)} of the samples "
+        f"(Wilson 95% interval {pct(lo, 0)}-{pct(hi, 0)}).",
         "",
         figure(ctx, fig, "Distribution of max |T - I| over the samples"),
     ]
-    smaller = int(np.sum(simp < mass))
-    verdict = verdicts.fraction(smaller, int(ok.sum()), "random samples")
-    ctx.claim("simplification error smaller than a 1% mass uncertainty's (abstract)",
-              "smaller", f"smaller in {pct(frac, 0)} of {int(ok.sum())} random samples "
-              f"(medians {q(simp, 0.5)} vs {q(mass, 0.5)})", verdict)
+    ctx.claim("less-than-mass-uncertainty", verdict, part="open loop, random states",
+              paper="smaller",
+              ours=f"smaller in {smaller} of {int(ok.sum())} random samples ("
+                   f"{pct(smaller / int(ok.sum()), 0)}, 95% interval {pct(lo, 0)}-"
+                   f"{pct(hi, 0)}; medians {q(simp, 0.5)} vs {q(mass, 0.5)})")
     return SectionOutput("\n".join(text), (fig,))

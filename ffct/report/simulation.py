@@ -9,6 +9,7 @@ mode the control-rate study and the 3D analogue; then the cooperative experiment
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,6 +30,7 @@ from ffct.analysis.paper import (
     PAPER_VISION_RESOLUTION,
     paper_imperfections,
 )
+from ffct.progress import time_progress
 from ffct.report import verdicts
 from ffct.report.context import ReportContext, SectionOutput
 from ffct.report.formatting import fmt, table
@@ -78,32 +80,51 @@ class PaperExperiment:
                                             ctx.path(errors))]
 
 
-def paper_experiment(name: str, robot: str, duration: float) -> PaperExperiment:
-    """Run a scenario exactly, with a 1% mass error, and with the paper's imperfections."""
-    noisy = {c: run_scenario(name, robot, c, duration, paper_imperfections())
+def paper_experiment(name: str, robot: str, duration: float,
+                     progress: Callable[[float], None] | None = None) -> PaperExperiment:
+    """Run a scenario exactly, with a 1% mass error, and with the paper's imperfections.
+
+    Five runs; ``progress`` is a callback of each run's simulated time reached [s].
+    """
+    p = progress or False
+    noisy = {c: run_scenario(name, robot, c, duration, paper_imperfections(), progress=p)
              for c in ("full", "simplified")}
-    return PaperExperiment(compare_model_errors(name, robot, duration), noisy)
+    return PaperExperiment(compare_model_errors(name, robot, duration, progress=p), noisy)
 
 
 def _less_than_mass_error(cmp: ModelErrorComparison) -> verdicts.Verdict:
     """The paper's closed-loop claim on one comparison, by the ``less`` rule."""
     return verdicts.less(cmp.simplification_effect, cmp.mass_error_effect,
-                         "simplification effect [m]", "the 1% mass error's")
+                         "simplification effect [m]", "the 1% mass error's",
+                         units="m: largest change of the tracking error by the "
+                               "simplification; tolerance: by a +1% mass error")
+
+
+def _effects(cmp: ModelErrorComparison) -> str:
+    """The two effects of a comparison, for the summary [mm]."""
+    return (f"{fmt(1e3 * cmp.simplification_effect, 4)} mm vs "
+            f"{fmt(1e3 * cmp.mass_error_effect, 4)} mm")
 
 
 def build(ctx: ReportContext) -> SectionOutput:
     """Both experiments: tables of errors, the figures and the closed-loop claims."""
     duration = 4.0 if ctx.fast else 10.0
-    text, files = _endpoint(ctx, duration)
-    more, more_files = _cooperative(ctx, duration)
+    # five runs per experiment; in full mode also the endpoint's six control-rate runs
+    # and a 3D comparison (three runs) per experiment
+    runs = 10 if ctx.fast else 22
+    with ctx.bar(runs * duration, "closed-loop runs", "s") as bar:
+        progress = time_progress(bar)
+        text, files = _endpoint(ctx, duration, progress)
+        more, more_files = _cooperative(ctx, duration, progress)
     return SectionOutput("\n".join([*text, "", *more]), tuple(files + more_files))
 
 
-def _endpoint(ctx: ReportContext, duration: float) -> tuple[list[str], list[Path]]:
+def _endpoint(ctx: ReportContext, duration: float, progress: Callable[[float], None],
+              ) -> tuple[list[str], list[Path]]:
     """The endpoint experiment (Figs. 5-7), its control-rate study and 3D analogue."""
     robot = PAPER_ROBOT
     ctx.log(f"  simulating the endpoint experiment ({duration:g} s runs)")
-    exp = paper_experiment("endpoint", robot, duration)
+    exp = paper_experiment("endpoint", robot, duration, progress)
     cmp, noisy, paper_imp = exp.comparison, exp.noisy, paper_imperfections()
     moving = "right endpoint (circle)"
     paper_p2p = 1e3 * PAPER_FIG7_PEAK_TO_PEAK  # [mm]
@@ -125,22 +146,24 @@ def _endpoint(ctx: ReportContext, duration: float) -> tuple[list[str], list[Path
                         "Fig. 7, right endpoint")
     files.append(seen.figure)
     m_full, m_simp = seen.peak_to_peak["full-order"], seen.peak_to_peak["simplified"]
-    ctx.claim("simplified closed-loop error below a 1% mass error's (abstract, "
-              "conclusions)", "less than 1% mass uncertainty",
-              f"{fmt(1e3 * cmp.simplification_effect, 4)} mm vs "
-              f"{fmt(1e3 * cmp.mass_error_effect, 4)} mm",
-              _less_than_mass_error(cmp))
-    ctx.claim(f"full-order and simplified indistinguishable, errors ~{paper_p2p:g} mm p-p "
-              "from springs and sensing (Fig. 7), as the camera measures them",
-              f"about {paper_p2p:g} mm peak to peak, identical",
-              f"measured p-p x {fmt(1e3 * m_full[0], 2)} / {fmt(1e3 * m_simp[0], 2)} mm, "
-              f"y {fmt(1e3 * m_full[1], 2)} / {fmt(1e3 * m_simp[1], 2)} mm (true x "
-              f"{fmt(1e3 * p2p['full'][0], 2)}, y {fmt(1e3 * p2p['full'][1], 2)})",
-              verdicts.combine(
-                  magnitude=verdicts.about(1e3 * m_full, [paper_p2p, paper_p2p],
-                                           ["measured p-p x [mm]", "measured p-p y [mm]"]),
-                  alike=verdicts.alike(m_full, m_simp, PAPER_VISION_RESOLUTION,
-                                       "measured p-p x, y [m]")))
+    ctx.claim("less-than-mass-uncertainty", _less_than_mass_error(cmp),
+              part="closed loop, endpoint experiment", paper="less than 1% mass uncertainty",
+              ours=_effects(cmp))
+    measured = (f"measured p-p x {fmt(1e3 * m_full[0], 2)} / {fmt(1e3 * m_simp[0], 2)} mm, "
+                f"y {fmt(1e3 * m_full[1], 2)} / {fmt(1e3 * m_simp[1], 2)} mm (full / "
+                f"simplified; true x {fmt(1e3 * p2p['full'][0], 2)}, y "
+                f"{fmt(1e3 * p2p['full'][1], 2)})")
+    ctx.claim("fig7-identical",
+              verdicts.alike(m_full, m_simp, PAPER_VISION_RESOLUTION, "measured p-p x, y [m]",
+                             units="m: |full - simplified| of the camera-measured peak to "
+                                   "peak, x and y; tolerance: the camera's resolution"),
+              paper="almost identical", ours=measured)
+    ctx.claim("fig7-5-mm",
+              verdicts.about(1e3 * m_full, [paper_p2p, paper_p2p],
+                             ["measured p-p x [mm]", "measured p-p y [mm]"],
+                             units="mm: camera-measured peak to peak of the full-order "
+                                   "run's error, x and y (sensing + springs)"),
+              paper=f"about {paper_p2p:g} mm peak to peak", ours=measured)
     text = [
         "The endpoint experiment (Figs. 5-7) on the Table 1 robot: the left endpoint holds "
         f"its start point, the right one follows a circle of radius "
@@ -184,9 +207,10 @@ def _endpoint(ctx: ReportContext, duration: float) -> tuple[list[str], list[Path
         for rate in (PAPER_CONTROL_RATE, 240.0, PAPER_PHYSICS_RATE):
             s = SimulationSettings(duration, PAPER_PHYSICS_RATE, rate)
             rates.append([f"{rate:g} Hz", *(fmt(1e3 * run_scenario(
-                "endpoint", robot, c, duration, settings=s).metrics.worst(), 4)
-                for c in ("full", "simplified"))])
-        dual = compare_model_errors("endpoint", "spacecraft-dual-7dof", duration)
+                "endpoint", robot, c, duration, settings=s, progress=progress).metrics.worst(),
+                4) for c in ("full", "simplified"))])
+        dual = compare_model_errors("endpoint", "spacecraft-dual-7dof", duration,
+                                    progress=progress)
         text += [
             "",
             "The exact full-order error is the zero-order hold's: it falls in proportion to "
@@ -202,19 +226,18 @@ def _endpoint(ctx: ReportContext, duration: float) -> tuple[list[str], list[Path
             f"{fmt(1e3 * dual.mass_error_effect, 4)} mm for a 1% mass error "
             f"({_less_than_mass_error(dual).word}).",
         ]
-        ctx.claim("simplification below a 1% mass error, 3D two-arm robot (our "
-                  "extension)", "(not in the paper)",
-                  f"{fmt(1e3 * dual.simplification_effect, 4)} mm vs "
-                  f"{fmt(1e3 * dual.mass_error_effect, 4)} mm",
-                  _less_than_mass_error(dual))
+        ctx.claim("three-dimensional-robots", _less_than_mass_error(dual),
+                  part="endpoint experiment, spacecraft-dual-7dof",
+                  paper="(not in the paper)", ours=_effects(dual))
     return text, files
 
 
-def _cooperative(ctx: ReportContext, duration: float) -> tuple[list[str], list[Path]]:
+def _cooperative(ctx: ReportContext, duration: float, progress: Callable[[float], None],
+                 ) -> tuple[list[str], list[Path]]:
     """The cooperative experiment (Figs. 8-10) and, in full mode, its 3D analogue."""
     robot = PAPER_ROBOT
     ctx.log(f"  simulating the cooperative experiment ({duration:g} s runs)")
-    exp = paper_experiment("cooperative", robot, duration)
+    exp = paper_experiment("cooperative", robot, duration, progress)
     cmp, noisy = exp.comparison, exp.noisy
     label = "object (circle)"
     files = exp.figures(ctx, "fig8_cooperative_snapshots.png", "fig9_cooperative_tracking.png",
@@ -235,23 +258,23 @@ def _cooperative(ctx: ReportContext, duration: float) -> tuple[list[str], list[P
     files.append(seen.figure)
     m_full, m_simp = seen.peak_to_peak["full-order"], seen.peak_to_peak["simplified"]
     paper_p2p = PAPER_FIG10_PEAK_TO_PEAK
-    verdict = verdicts.combine(
-        magnitude=verdicts.about(m_full, paper_p2p, ["measured p-p x [m]",
-                                                     "measured p-p y [m]"]),
-        alike=verdicts.alike(m_full, m_simp, PAPER_VISION_RESOLUTION, "measured p-p x, y [m]"))
+    magnitude = verdicts.about(m_full, paper_p2p, ["measured p-p x [m]", "measured p-p y [m]"],
+                               units="m: camera-measured peak to peak of the full-order "
+                                     "run's object error, x and y (sensing + springs)")
+    alike_v = verdicts.alike(m_full, m_simp, PAPER_VISION_RESOLUTION, "measured p-p x, y [m]",
+                             units="m: |full - simplified| of the camera-measured peak to "
+                                   "peak, x and y; tolerance: the camera's resolution")
     px, py = (f"{1e3 * p:g}" for p in paper_p2p)
-    ctx.claim(f"cooperative: simplified indistinguishable from full-order, errors ~{px} mm (x) "
-              f"and ~{py} mm (y) p-p from the vision sensor (Fig. 10), as the camera "
-              "measures them", f"about {px} / {py} mm peak to peak, identical",
-              f"measured p-p x {fmt(1e3 * m_full[0], 2)} / {fmt(1e3 * m_simp[0], 2)} mm, "
-              f"y {fmt(1e3 * m_full[1], 2)} / {fmt(1e3 * m_simp[1], 2)} mm (true x "
-              f"{fmt(1e3 * p2p['full'][0], 2)}, y {fmt(1e3 * p2p['full'][1], 2)})",
-              verdict)
-    ctx.claim("cooperative: simplification below a 1% mass error (abstract)",
-              "less than 1% mass uncertainty",
-              f"{fmt(1e3 * cmp.simplification_effect, 4)} mm vs "
-              f"{fmt(1e3 * cmp.mass_error_effect, 4)} mm",
-              _less_than_mass_error(cmp))
+    measured = (f"measured p-p x {fmt(1e3 * m_full[0], 2)} / {fmt(1e3 * m_simp[0], 2)} mm, "
+                f"y {fmt(1e3 * m_full[1], 2)} / {fmt(1e3 * m_simp[1], 2)} mm (full / "
+                f"simplified; true x {fmt(1e3 * p2p['full'][0], 2)}, y "
+                f"{fmt(1e3 * p2p['full'][1], 2)})")
+    ctx.claim("fig10-identical", alike_v, paper="almost identical", ours=measured)
+    ctx.claim("fig10-4-10-mm", magnitude, paper=f"about {px} / {py} mm peak to peak",
+              ours=measured)
+    ctx.claim("less-than-mass-uncertainty", _less_than_mass_error(cmp),
+              part="closed loop, cooperative experiment", paper="less than 1% mass uncertainty",
+              ours=_effects(cmp))
     text = [
         "The cooperative experiment (Figs. 8-10): both endpoints hold the "
         f"{PAPER_OBJECT_MASS:g} kg object (point grasps, the conventions of the cooperative "
@@ -281,7 +304,8 @@ def _cooperative(ctx: ReportContext, duration: float) -> tuple[list[str], list[P
         seen.text,
     ]
     if not ctx.fast:
-        dual = compare_model_errors("cooperative", "spacecraft-dual-7dof", duration)
+        dual = compare_model_errors("cooperative", "spacecraft-dual-7dof", duration,
+                                    progress=progress)
         text.append(
             f"- 3D analogue, `spacecraft-dual-7dof` holding a {PAPER_OBJECT_MASS:g} kg box "
             "rigidly with both "
@@ -290,9 +314,7 @@ def _cooperative(ctx: ReportContext, duration: float) -> tuple[list[str], list[P
             f"{fmt(1e3 * dual.simplification_effect, 4)} mm against "
             f"{fmt(1e3 * dual.mass_error_effect, 4)} mm for a 1% mass error "
             f"({_less_than_mass_error(dual).word}).")
-        ctx.claim("cooperative: simplification below a 1% mass error, 3D two-arm robot "
-                  "(our extension)", "(not in the paper)",
-                  f"{fmt(1e3 * dual.simplification_effect, 4)} mm vs "
-                  f"{fmt(1e3 * dual.mass_error_effect, 4)} mm",
-                  _less_than_mass_error(dual))
+        ctx.claim("three-dimensional-robots", _less_than_mass_error(dual),
+                  part="cooperative experiment, spacecraft-dual-7dof",
+                  paper="(not in the paper)", ours=_effects(dual))
     return text, files

@@ -13,6 +13,7 @@ commanded one; the body's path is dark red.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ffct.errors import ConfigurationError
+from ffct.executor import Progress
 from ffct.robot import Robot
 from ffct.simulation.simulator import SimulationLog
 from ffct.viz.geometry import (
@@ -30,7 +32,7 @@ from ffct.viz.geometry import (
 )
 
 __all__ = ["LogRobot", "animation_html", "frame_indices", "log_meta", "log_robot",
-           "monitor_rgba", "part_colors", "view_html"]
+           "monitor_rgba", "part_colors", "run_geometry", "view_html"]
 
 #: Colours of the monitored frames' paths, in monitor order.
 MONITOR_RGBA = ((0.90, 0.45, 0.05, 1.0), (0.10, 0.60, 0.20, 1.0), (0.55, 0.20, 0.70, 1.0),
@@ -132,6 +134,32 @@ def log_robot(log: SimulationLog, robot: str | Robot | None = None,
     return LogRobot(robot_geometry(rob, obj, stick=stick), scenario)
 
 
+def run_geometry(robot: str | Robot, scenario: str = "", stick: bool = False) -> RobotGeometry:
+    """What a run of ``scenario`` on ``robot`` draws: the robot, or its assembly.
+
+    Args:
+        robot: A catalog name or URDF path, or a robot (drawn as it is).
+        scenario: The scenario; a cooperative run's robot (by name) is its assembly
+            (robot + object, the object drawn as its box), rebuilt from the scenario.
+        stick: Draw a stick figure.
+    """
+    from ffct import catalog
+
+    obj = None
+    if isinstance(robot, Robot):
+        rob = robot
+    elif scenario == "cooperative":
+        from ffct.simulation.scenarios.cooperative import cooperative_system
+
+        system = cooperative_system(str(robot))
+        rob = system.assembly
+        obj = ObjectShape(system.object_frame, system.object.mass, system.object.com,
+                          system.object.inertia)
+    else:
+        rob = catalog.load(str(robot))
+    return robot_geometry(rob, obj, stick=stick)
+
+
 def frame_indices(t: np.ndarray, fps: float) -> tuple[np.ndarray, np.ndarray]:
     """Log samples to show at ``fps`` frames per simulated second.
 
@@ -139,8 +167,8 @@ def frame_indices(t: np.ndarray, fps: float) -> tuple[np.ndarray, np.ndarray]:
         ``(indices, times)``: the sample nearest to each uniformly spaced frame time,
         and those frame times [s] (the first sample to the last).
     """
-    if not fps > 0:
-        raise ConfigurationError("fps", f"must be positive, got {fps!r}")
+    if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0):
+        raise ConfigurationError("fps", f"must be finite and positive, got {fps!r}")
     t = np.asarray(t, dtype=float)
     count = max(2, int(round((t[-1] - t[0]) * fps)) + 1)
     times = np.linspace(t[0], t[-1], count)
@@ -203,7 +231,7 @@ def view_html(robot: Robot | RobotGeometry, path: str | Path, q: np.ndarray | No
 
 def animation_html(log: SimulationLog, path: str | Path, robot: str | Robot | None = None,
                    speed: float = 1.0, fps: float = 30.0, title: str = "",
-                   stick: bool = False) -> Path:
+                   stick: bool = False, progress: Progress | None = None) -> Path:
     """Write an HTML page that plays ``log`` offline (play/pause, scrubbing, speed).
 
     The robot moves through the logged configurations; every monitored frame's
@@ -219,6 +247,7 @@ def animation_html(log: SimulationLog, path: str | Path, robot: str | Robot | No
         fps: Frames per simulated second.
         title: Caption (default: scenario / robot / controller).
         stick: Draw a stick figure.
+        progress: ``progress(done_frames, frames)`` as frames are recorded.
 
     Raises:
         ConfigurationError: Bad ``fps`` or ``speed``, or a robot that does not match.
@@ -226,8 +255,8 @@ def animation_html(log: SimulationLog, path: str | Path, robot: str | Robot | No
     """
     from ffct.viz.html import Marker, Track, scene_html
 
-    if not speed > 0:
-        raise ConfigurationError("speed", f"must be positive, got {speed!r}")
+    if not (isinstance(speed, (int, float)) and math.isfinite(speed) and speed > 0):
+        raise ConfigurationError("speed", f"must be finite and positive, got {speed!r}")
     lr = log_robot(log, robot, stick=stick)
     idx, times = frame_indices(log.t, fps)
     tracks, markers = [], []
@@ -246,7 +275,8 @@ def animation_html(log: SimulationLog, path: str | Path, robot: str | Robot | No
     if speed != 1.0:
         caption += f" ({speed:g}x speed)"
     page = scene_html(lr.geometry, log.q[idx], times, speed=speed, tracks=tracks,
-                      markers=markers, title=caption, legend=_legend(log, lr))
+                      markers=markers, title=caption, legend=_legend(log, lr),
+                      progress=progress)
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(page, encoding="utf-8")
