@@ -10,7 +10,7 @@ bytecode and example-robot-data): ``import ffct`` +
 position tasks of both arms + the first ``compute`` of each, in a new interpreter
 per repetition, interleaved with ``python -c "import pinocchio"``, then the same
 program a second time (nothing left to warm: no JIT); per-stage breakdown, the ratio
-(target <= 3), ``ffct --help`` and whether it imports Pinocchio. Writes
+(target <= 1.25), ``ffct --help`` and whether it imports Pinocchio. Writes
 ``benchmarks/results/cold_start.json`` (``cold_start-quick.json`` with ``--quick``:
 one repetition, no no-bytecode runs).
 """

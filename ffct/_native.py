@@ -165,9 +165,7 @@ class NativeStep:
 
 def unsupported_reason(controller: Any) -> str:
     """Why ``controller`` has no compiled step ("" when it has one)."""
-    from ffct.tasks.com import BoundCenterOfMassTask
-    from ffct.tasks.frame import BoundEndpointTask
-    from ffct.tasks.relative import BoundRelativePoseTask
+    import sys
 
     if _ext is None:
         return f"the compiled step is not available: {reason}"
@@ -179,7 +177,9 @@ def unsupported_reason(controller: Any) -> str:
         hooks = sorted(h for h in _HOOKS if h in vars(cls))
         if hooks:
             return f"{cls.__name__} overrides {', '.join(hooks)}"
-    known = (BoundEndpointTask, BoundCenterOfMassTask, BoundRelativePoseTask)
+    # the task types the step knows, of the modules imported (a task of a type whose
+    # module was never imported is none of them): a first step imports none it does not use
+    known = {getattr(sys.modules.get(module), name, None) for module, name in _KNOWN_TASKS}
     for t in controller.tasks:
         if type(t) not in known:
             return f"task {t.label} is a {type(t).__name__}, which the compiled step does not know"
@@ -187,6 +187,12 @@ def unsupported_reason(controller: Any) -> str:
     if motion not in BODY_MOTIONS:
         return f"body motion {motion!r} is not one of {', '.join(BODY_MOTIONS)}"
     return ""
+
+
+#: The bound task types the compiled step implements: (module, class).
+_KNOWN_TASKS = (("ffct.tasks.frame", "BoundEndpointTask"),
+                ("ffct.tasks.com", "BoundCenterOfMassTask"),
+                ("ffct.tasks.relative", "BoundRelativePoseTask"))
 
 
 def _floats(values: Any) -> list[float]:

@@ -24,14 +24,12 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
 
 import numpy as np
 import pinocchio as pin
 
-from ffct import spacecraft
 from ffct.errors import RobotFileError, UnknownRobotError, suggestion
 from ffct.robot import Robot, RobotRecipe, build_locked_model, load_robot
 
@@ -46,7 +44,14 @@ def urdf_dir() -> Path:
     env = os.environ.get("FFCT_URDF_DIR")
     if env:
         return Path(env)
-    return Path(str(resources.files("ffct") / "urdf"))
+    # the package's directories (an editable install has the source tree's and the
+    # installed one): importlib.resources would find the same, at 3 ms of imports
+    import ffct
+
+    for folder in ffct.__path__:
+        if (Path(folder) / "urdf").is_dir():
+            return Path(folder) / "urdf"
+    return Path(ffct.__path__[0]) / "urdf"
 
 
 @dataclass(frozen=True)
@@ -85,21 +90,30 @@ def _arm7_ready(prefix: str, mirror: bool = False) -> dict[str, float]:
     return {f"{prefix}_{k}": sign.get(k, 1.0) * v for k, v in _ARM7_READY_DEG.items()}
 
 
+def _shipped(file: str, base: str, endpoints: Mapping[str, str], name: str) -> Robot:
+    """A robot of a URDF that ffct ships, as :func:`ffct.load_robot` loads it (no SRDF).
+
+    Without :func:`ffct.load_robot`'s own recipe (a hash of the file): :func:`load` gives
+    the robot its catalog recipe.
+    """
+    from ffct.robot.loading import _load_robot
+
+    return _load_robot(urdf_dir() / file, base, endpoints=endpoints, locked_joints=(),
+                       keep_joints=(), srdf=False, gravity=False, name=name)[0]
+
+
 def _planar_two_arm() -> Robot:
-    return load_robot(urdf_dir() / "planar_two_arm.urdf", base="planar",
-                      endpoints={"left": "left_tip", "right": "right_tip"},
-                      name="planar-two-arm", srdf=False)
+    return _shipped("planar_two_arm.urdf", "planar", {"left": "left_tip", "right": "right_tip"},
+                    "planar-two-arm")
 
 
 def _spacecraft_7dof() -> Robot:
-    return load_robot(urdf_dir() / "spacecraft_7dof.urdf", base="free-flyer",
-                      endpoints={"arm": "arm_tool"}, name="spacecraft-7dof", srdf=False)
+    return _shipped("spacecraft_7dof.urdf", "free-flyer", {"arm": "arm_tool"}, "spacecraft-7dof")
 
 
 def _spacecraft_dual_7dof() -> Robot:
-    return load_robot(urdf_dir() / "spacecraft_dual_7dof.urdf", base="free-flyer",
-                      endpoints={"left": "left_tool", "right": "right_tool"},
-                      name="spacecraft-dual-7dof", srdf=False)
+    return _shipped("spacecraft_dual_7dof.urdf", "free-flyer",
+                    {"left": "left_tool", "right": "right_tool"}, "spacecraft-dual-7dof")
 
 
 def example_robot_urdf(robot: str) -> str:
@@ -209,9 +223,14 @@ def load(name_or_path: str | os.PathLike[str], base: str = "free-flyer",
             suggests the closest names).
     """
     key = str(name_or_path)
-    k = spacecraft.parse_family_name(key)
+    k = None if key in CATALOG else _family(key)
     if key in CATALOG or k is not None:
-        robot = CATALOG[key].build() if key in CATALOG else spacecraft.multi_arm_spacecraft(k)
+        if k is None:
+            robot = CATALOG[key].build()
+        else:
+            from ffct import spacecraft
+
+            robot = spacecraft.multi_arm_spacecraft(k)
         robot.recipe = RobotRecipe.of_catalog(key, robot)
         return robot
     path = Path(key).expanduser()
@@ -253,9 +272,22 @@ def example_robot_names() -> tuple[str, ...]:
                         if getattr(loader, "urdf_filename", "")))
 
 
+def _family(name: str) -> int | None:
+    """``k`` for a scaling-family name ``spacecraft-<k>x7dof``, else None.
+
+    :mod:`ffct.spacecraft` (the family's generator) is imported only for such a name:
+    no catalog name is one.
+    """
+    if not name.startswith("spacecraft-") or not name.endswith("x7dof"):
+        return None
+    from ffct import spacecraft
+
+    return spacecraft.parse_family_name(name)
+
+
 def has_ready_configuration(robot: Robot) -> bool:
     """Whether the catalog has a ready configuration for ``robot`` (by its name)."""
-    return robot.name in CATALOG or spacecraft.parse_family_name(robot.name) is not None
+    return robot.name in CATALOG or _family(robot.name) is not None
 
 
 def ready_configuration(robot: Robot, body: object = None) -> np.ndarray:
@@ -266,7 +298,9 @@ def ready_configuration(robot: Robot, body: object = None) -> np.ndarray:
         body: Optional body pose, as for :meth:`Robot.q_from_angles`.
     """
     angles = CATALOG[robot.name].ready_deg if robot.name in CATALOG else {}
-    if spacecraft.parse_family_name(robot.name) is not None:
+    if robot.name not in CATALOG and _family(robot.name) is not None:
+        from ffct import spacecraft
+
         angles = spacecraft.family_ready_deg(robot)
     known = {k: v for k, v in angles.items() if k in robot.joint_names}
     return robot.q_from_angles(known, degrees=True, body=body)  # type: ignore[arg-type]

@@ -7,7 +7,6 @@ finite set of valid alternatives, list them in the message.
 
 from __future__ import annotations
 
-import difflib
 import functools
 from collections.abc import Iterable
 
@@ -25,6 +24,8 @@ def suggestion(name: object, valid: Iterable[object], n: int = 3) -> str:
         valid: The names that exist.
         n: At most this many suggestions.
     """
+    import difflib  # lazy: only a failing name needs it (a fresh process's first step does not)
+
     text = str(name).lower()
     scores: dict[str, float] = {}
     for v in dict.fromkeys(str(v) for v in valid):

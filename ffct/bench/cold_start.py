@@ -35,7 +35,7 @@ What each cache is in the runs, cache by cache (written into the results,
 
 from __future__ import annotations
 
-import json
+import ast
 import os
 import resource
 import statistics
@@ -51,8 +51,8 @@ from ffct.errors import FfctError
 __all__ = ["CACHES", "FFCT_PROGRAM", "TARGET_RATIO", "ColdStartError", "format_cold_start",
            "help_imports", "repetition_runs", "run_cold_start", "timed_run"]
 
-#: The issue's target: the ffct program within this many times ``import pinocchio``.
-TARGET_RATIO = 3.0
+#: The target (issue 21): the ffct program within this many times ``import pinocchio``.
+TARGET_RATIO = 1.25
 
 #: What each cache is set to in the runs (recorded with the results).
 CACHES = {
@@ -66,8 +66,10 @@ CACHES = {
     "os file cache": "warm after the first repetition, for both programs alike",
 }
 
-#: The cold-start program; prints one JSON line (stage times [s], backend, modules
-#: imported: numba is recorded to show it is not).
+#: The cold-start program; prints one line, a Python literal (stage times [s], backend,
+#: modules imported: numba is recorded to show it is not), without importing json: the
+#: measured process imports what a user's first control step does, not the report's
+#: serializer.
 FFCT_PROGRAM = '''
 import time
 t0 = time.perf_counter()
@@ -90,7 +92,7 @@ simplified.compute(q, v, a)
 t5 = time.perf_counter()
 full.compute(q, v, a)
 t6 = time.perf_counter()
-import json, sys
+import sys
 
 
 def backend(obj):
@@ -101,7 +103,7 @@ def backend(obj):
 
 native = sys.modules.get("ffct._native")
 fallback = "native" if native is not None and getattr(native, "available", False) else "python"
-print(json.dumps({
+print(repr({
     "stages": {"import ffct": t1 - t0, "import controllers": t2 - t1, "load": t3 - t2,
                "build": t4 - t3, "first compute simplified": t5 - t4,
                "first compute full-order": t6 - t5},
@@ -238,7 +240,7 @@ def run_cold_start(repeats: int = 5, warm: bool = True, no_bytecode: bool = True
                 wall.setdefault(name, []).append(w)
                 cpu.setdefault(name, []).append(c)
                 if argv[-1] == FFCT_PROGRAM:
-                    report = json.loads(out.strip().splitlines()[-1])
+                    report = ast.literal_eval(out.strip().splitlines()[-1])
                     reports.append(report)
                     st = dict(report["stages"])
                     st["start-up and exit"] = w - sum(st.values())

@@ -8,19 +8,14 @@ one by name.
 
 from __future__ import annotations
 
-import inspect
+import importlib
 from collections.abc import Callable, Mapping, Sequence
 from functools import partial
 from types import MappingProxyType
+from typing import TYPE_CHECKING
 
 from ffct.controllers.base import Controller, ControlResult, Limits, Posture, TaskState
 from ffct.controllers.body_motion import BODY_MOTIONS, DEFAULT_BODY_MOTION, BodyMotion
-from ffct.controllers.cooperative import (
-    COOPERATIVE_CONTROLLERS,
-    CooperativeFullOrderController,
-    CooperativeResult,
-    CooperativeSimplifiedController,
-)
 from ffct.controllers.fixed_base import FixedBaseController
 from ffct.controllers.full_order import FullOrderController
 from ffct.controllers.simplified import (
@@ -33,6 +28,33 @@ from ffct.controllers.simplified import (
 from ffct.errors import TaskError, suggestion
 from ffct.robot import Robot
 from ffct.tasks import Task
+
+if TYPE_CHECKING:
+    from ffct.controllers.cooperative import (
+        COOPERATIVE_CONTROLLERS,
+        CooperativeFullOrderController,
+        CooperativeResult,
+        CooperativeSimplifiedController,
+    )
+
+# The cooperative controllers (and the grasped objects they import) on first use
+# (PEP 562): a fresh process's first step with an endpoint controller does not need them.
+_LAZY = {name: "ffct.controllers.cooperative" for name in (
+    "COOPERATIVE_CONTROLLERS", "CooperativeFullOrderController", "CooperativeResult",
+    "CooperativeSimplifiedController")}
+
+
+def __getattr__(name: str) -> object:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'ffct.controllers' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY})
 
 #: Controller factories by name: ``CONTROLLERS[name](robot, tasks, **options)``.
 CONTROLLERS: Mapping[str, Callable[..., Controller]] = MappingProxyType({
@@ -61,6 +83,8 @@ def takes_body_motion(factory: Callable[..., Controller] | str) -> bool:
                             f"{suggestion(factory, CONTROLLERS)}controllers are: "
                             f"{', '.join(CONTROLLERS)}")
         factory = CONTROLLERS[factory]
+    import inspect
+
     return "body_motion" in inspect.signature(factory).parameters
 
 

@@ -37,6 +37,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -55,7 +56,6 @@ from ffct.robot.state import UNIT_NORM_TOL
 from ffct.solve import (
     COND_LIMIT,
     Equation,
-    EquationQP,
     Solution,
     Structure,
     check_condition,
@@ -73,6 +73,9 @@ from ffct.tasks import (
     row_index,
     state_kinematics,
 )
+
+if TYPE_CHECKING:
+    from ffct.solve.qp import EquationQP
 
 __all__ = ["ControlResult", "Controller", "Limits", "Posture", "TaskState"]
 
@@ -305,6 +308,8 @@ class Controller(NativeBackend):
         self.redundant = any(b.redundant for b in self.structure.blocks)
         if self.limits is not None:
             accel, torque = self._qp_bounds
+            from ffct.solve.qp import EquationQP  # lazy: only controllers with limits
+
             self._qp = EquationQP(np.r_[np.full(nb, np.inf), accel], torque,
                                   self.limits.soft_tasks, self.limits.task_weight,
                                   f"{self.name} controller QP")

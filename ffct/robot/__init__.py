@@ -15,15 +15,66 @@ Modules, from the file to the robot:
   ``check_v``), shared with the cooperative system and the closed-chain plant.
 """
 
-from ffct.robot.arms import Arm
-from ffct.robot.inertia import check_inertia, massless_joints
-from ffct.robot.loading import build_locked_model, build_model, load_robot, lock_joints, relock
-from ffct.robot.model import Robot
-from ffct.robot.payloads import Payload
-from ffct.robot.recipe import RobotRecipe
-from ffct.robot.state import UNIT_NORM_TOL, StateSpace
-from ffct.robot.urdf import Mimic, UrdfDescription, describe_urdf
-from ffct.robot.validation import BASE_KINDS, BODY_NQ, BODY_NV
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ffct.robot.arms import Arm
+    from ffct.robot.inertia import check_inertia, massless_joints
+    from ffct.robot.loading import (
+        build_locked_model,
+        build_model,
+        load_robot,
+        lock_joints,
+        relock,
+    )
+    from ffct.robot.model import Robot
+    from ffct.robot.payloads import Payload
+    from ffct.robot.recipe import RobotRecipe
+    from ffct.robot.state import UNIT_NORM_TOL, StateSpace
+    from ffct.robot.urdf import Mimic, UrdfDescription, describe_urdf
+    from ffct.robot.validation import BASE_KINDS, BODY_NQ, BODY_NV
+
+# Names imported on first use (PEP 562): ``from ffct.robot import Robot`` imports the
+# model and its checks, not the URDF reader (xml.etree), the recipes (hashlib, json) or
+# the loaders, which a robot built in memory or loaded from the catalog may not need.
+_LAZY = {
+    "Arm": "ffct.robot.arms",
+    "check_inertia": "ffct.robot.inertia",
+    "massless_joints": "ffct.robot.inertia",
+    "build_locked_model": "ffct.robot.loading",
+    "build_model": "ffct.robot.loading",
+    "load_robot": "ffct.robot.loading",
+    "lock_joints": "ffct.robot.loading",
+    "relock": "ffct.robot.loading",
+    "Robot": "ffct.robot.model",
+    "Payload": "ffct.robot.payloads",
+    "RobotRecipe": "ffct.robot.recipe",
+    "UNIT_NORM_TOL": "ffct.robot.state",
+    "StateSpace": "ffct.robot.state",
+    "Mimic": "ffct.robot.urdf",
+    "UrdfDescription": "ffct.robot.urdf",
+    "describe_urdf": "ffct.robot.urdf",
+    "BASE_KINDS": "ffct.robot.validation",
+    "BODY_NQ": "ffct.robot.validation",
+    "BODY_NV": "ffct.robot.validation",
+}
+
+
+def __getattr__(name: str) -> object:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'ffct.robot' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY})
+
 
 __all__ = [
     "BASE_KINDS",

@@ -41,14 +41,17 @@ import math
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
 from ffct.robot.inertia import massless_joints
 from ffct.robot.payloads import frame_index
-from ffct.robot.srdf import Srdf
 from ffct.robot.validation import is_prismatic
+
+if TYPE_CHECKING:
+    from ffct.robot.srdf import Srdf
 
 __all__ = ["ARM_MIN_DOF", "GRIPPER_NAMES", "HAND_MASS_FRACTION", "TOOL_NAMES", "LimbPlan",
            "choose_endpoint", "describe_locks", "gripper_joints", "plan_limbs", "tool_rank"]
@@ -119,8 +122,13 @@ def _lock_value(model: pin.Model, joint: int, posture: Mapping[str, float]) -> f
     return value
 
 
-def _subtree_mass(model: pin.Model, joint: int) -> float:
-    return float(sum(model.inertias[k].mass for k in model.subtrees[joint]))
+def _subtree_masses(model: pin.Model) -> list[float]:
+    """Each joint's subtree mass [kg], in one backward pass over the joints."""
+    masses = [float(y.mass) for y in model.inertias]
+    parents = model.parents
+    for j in range(model.njoints - 1, 0, -1):
+        masses[parents[j]] += masses[j]
+    return masses
 
 
 def _children(model: pin.Model) -> dict[int, list[int]]:
@@ -152,11 +160,12 @@ def gripper_joints(model: pin.Model, body: int, mimics: Iterable[tuple[str, str]
                 j = int(model.getJointId(name))
                 if j > body:
                     out.setdefault(j, why)
+    subtree = _subtree_masses(model)
     for h in range(body + 1, model.njoints):
         if int(model.parents[h]) < body or not kids[h]:
             continue
-        moved = sum(_subtree_mass(model, c) for c in kids[h])
-        limb = _subtree_mass(model, _limb_root(model, h, body))
+        moved = sum(subtree[c] for c in kids[h])
+        limb = subtree[_limb_root(model, h, body)]
         if len(kids[h]) >= 2 and moved < HAND_MASS_FRACTION * limb:
             for c in kids[h]:
                 carry(c, f"a finger of the hand on '{model.names[h]}'")

@@ -19,6 +19,8 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import pinocchio as pin
 
@@ -30,8 +32,23 @@ from ffct.errors import (
     RobotFileError,
 )
 from ffct.robot.model import Robot
-from ffct.robot.urdf import Mimic, read_urdf
 from ffct.robot.validation import BASE_KINDS, FLOATING_JOINT_TYPES
+
+if TYPE_CHECKING:
+    from ffct.robot.urdf import Mimic
+
+#: The URDF files ffct ships (``urdf/``), by (size in bytes, CRC-32): files that
+#: :func:`ffct.robot.urdf.describe_urdf` accepts as they are (no repair, no mimic
+#: joint). :func:`load_robot` and :func:`build_model` give such a file to Pinocchio
+#: directly, without the check pass in Python (XML parsed and rewritten: most of a
+#: catalog robot's load in a fresh process). Any other file, or one of these edited,
+#: is checked. ``tests/test_robot_urdf.py`` checks the table against the files, and
+#: that both reads give the same model.
+CHECKED_URDFS = {
+    (5337, 4224964214): "planar_two_arm.urdf",
+    (6883, 2700904673): "spacecraft_7dof.urdf",
+    (13026, 936568299): "spacecraft_dual_7dof.urdf",
+}
 
 #: Accepted mismatch between an explicitly locked mimic joint and its leader's value.
 MIMIC_TOL = 1e-9
@@ -236,19 +253,18 @@ def build_locked_model(
         locked in it as ``{name: value}`` (those asked for and the mimic joints
         locked with them), for :attr:`Robot.locked`.
     """
-    from ffct.robot.mjcf import is_mjcf, read_mjcf
-
     if base not in BASE_KINDS:
         raise BaseKindError(base, BASE_KINDS)
     values = locked_values(locked_joints)
-    if is_mjcf(urdf):  # an MJCF file (a robot's recipe replays its file)
+    if _is_mjcf(urdf):  # an MJCF file (a robot's recipe replays its file)
+        from ffct.robot.mjcf import read_mjcf
+
         read_mj = read_mjcf(urdf, base)
         full, mimics = read_mj.model, read_mj.mimics
         mimics = tuple(m for m in mimics if full.existJointName(m.joint)
                        and full.existJointName(m.leader))
     else:
-        read = read_urdf(urdf, base)
-        full, mimics = read.model, read.description.mimics
+        full, mimics = _read_urdf(urdf, base)
     for name in values:  # unknown names first: the mimic message would mislead
         if not full.existJointName(name):
             raise JointNotFoundError(name, full.names[1:], full.name)
@@ -318,34 +334,60 @@ def load_robot(
     if not isinstance(urdf, (str, os.PathLike)) or not isinstance(os.fspath(urdf), str):
         raise RobotFileError(repr(urdf), "expected the path of a URDF file (a str or "
                              f"os.PathLike), got {type(urdf).__name__}")
-    from ffct.robot.discovery import describe_locks, plan_limbs
-    from ffct.robot.mjcf import is_mjcf, read_mjcf
     from ffct.robot.recipe import RobotRecipe
-    from ffct.robot.srdf import find_srdf, read_srdf
+
+    robot, frames = _load_robot(urdf, base, endpoints=endpoints, locked_joints=locked_joints,
+                                keep_joints=keep_joints, srdf=srdf, gravity=gravity, name=name)
+    robot.recipe = RobotRecipe.of_urdf(urdf, robot, frames=frames)
+    return robot
+
+
+def _load_robot(
+    urdf: str | os.PathLike[str],
+    base: str,
+    *,
+    endpoints: Mapping[str, str] | Sequence[str] | None,
+    locked_joints: str | Iterable[str] | Mapping[str, float],
+    keep_joints: str | Iterable[str],
+    srdf: str | os.PathLike[str] | bool | None,
+    gravity: bool,
+    name: str | None,
+) -> tuple[Robot, Mapping[str, tuple[str, pin.SE3]]]:
+    """:func:`load_robot`'s robot without its recipe, and the frames the loader added.
+
+    The catalog gives its robots recipes of their own (kind "catalog"); the frames are
+    ``{frame: (parent joint, placement)}`` (:attr:`ffct.robot.discovery.LimbPlan.frames`).
+    """
+    from ffct.robot.discovery import describe_locks, plan_limbs
 
     if base not in BASE_KINDS:
         raise BaseKindError(base, BASE_KINDS)
     values = locked_values(locked_joints)
     keep = [keep_joints] if isinstance(keep_joints, str) else list(keep_joints)
-    mjcf = is_mjcf(urdf)
+    mjcf = _is_mjcf(urdf)
     if mjcf:
+        from ffct.robot.mjcf import read_mjcf
+
         read_mj = read_mjcf(urdf, base)
         full, file_notes = read_mj.model, read_mj.notes
         file_mimics = tuple(m for m in read_mj.mimics if full.existJointName(m.joint)
                             and full.existJointName(m.leader))
     else:
-        read = read_urdf(urdf, base)
-        full, file_notes, file_mimics = read.model, (), read.description.mimics
+        (full, file_mimics), file_notes = _read_urdf(urdf, base), ()
     for joint in [*values, *keep]:  # unknown names first: the mimic message would mislead
         if not isinstance(joint, str) or not full.existJointName(joint):
             raise JointNotFoundError(str(joint), full.names[1:], full.name)
     if (srdf is None or srdf is True) and mjcf:
         description = None
     elif srdf is None or srdf is True:
+        from ffct.robot.srdf import find_srdf
+
         description = find_srdf(urdf)
     elif srdf is False:
         description = None
     else:
+        from ffct.robot.srdf import read_srdf
+
         description = read_srdf(srdf)
     mimics = [(m.joint, m.leader) for m in file_mimics]
     plan = plan_limbs(full, base, mimics=mimics, endpoints=endpoints, locked=values,
@@ -361,8 +403,39 @@ def load_robot(
     robot = Robot(model, base, name=name, endpoints=chosen or None, source=str(urdf),
                   gravity=gravity, notes=notes, locked=every,
                   srdf=description.path if description is not None else None)
-    robot.recipe = RobotRecipe.of_urdf(urdf, robot, frames=plan.frames)
-    return robot
+    return robot, plan.frames
+
+
+def _read_urdf(path: str | os.PathLike[str], base: str) -> tuple[pin.Model, tuple[Mimic, ...]]:
+    """The model of a URDF file and its mimic joints (:func:`ffct.robot.urdf.read_urdf`).
+
+    A file of :data:`CHECKED_URDFS` is read by Pinocchio alone (the same model, and no
+    mimic joints: tested); :mod:`ffct.robot.urdf` is then not even imported.
+    """
+    try:
+        data = Path(path).read_bytes() if os.path.isfile(path) else b""
+    except OSError:
+        data = b""
+    if data:
+        import zlib
+
+        if (len(data), zlib.crc32(data)) in CHECKED_URDFS:
+            joint = {"free-flyer": (pin.JointModelFreeFlyer(),),
+                     "planar": (pin.JointModelPlanar(),)}.get(base, ())
+            return pin.buildModelFromXML(data.decode("utf-8"), *joint), ()
+    from ffct.robot.urdf import read_urdf
+
+    read = read_urdf(path, base)
+    return read.model, read.description.mimics
+
+
+def _is_mjcf(path: str | os.PathLike[str]) -> bool:
+    """:func:`ffct.robot.mjcf.is_mjcf`, whose reader is imported only for its suffixes."""
+    if os.path.splitext(os.fspath(path))[1].lower() not in (".xml", ".mjcf"):
+        return False
+    from ffct.robot.mjcf import is_mjcf
+
+    return is_mjcf(path)
 
 
 def relock(robot: Robot, locked_joints: str | Iterable[str] | Mapping[str, float] = (),

@@ -21,8 +21,6 @@ DIR`` rebuild the robot without being told, and refuse if the URDF changed
 
 from __future__ import annotations
 
-import hashlib
-import json
 import math
 import os
 import re
@@ -67,7 +65,13 @@ _COMPOSE_COMMENT = re.compile(rb"<!--\s*" + re.escape(COMPOSE_MARK.encode()) + r
 
 def file_sha256(path: str | os.PathLike[str]) -> str:
     """SHA-256 of a file's bytes, as 64 hex digits."""
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    return _sha256(Path(path).read_bytes())
+
+
+def _sha256(data: bytes) -> str:
+    import hashlib  # lazy (json too): a catalog robot's recipe needs neither
+
+    return hashlib.sha256(data).hexdigest()
 
 
 def compose_spec_comment(spec: Mapping[str, object]) -> str:
@@ -77,6 +81,8 @@ def compose_spec_comment(spec: Mapping[str, object]) -> str:
     (a ``--``, which a comment cannot hold, is written with a JSON escape), read back by
     :func:`read_compose_spec` when the file is loaded, into the robot's recipe.
     """
+    import json
+
     text = json.dumps(spec, sort_keys=True, default=str).replace("--", "-\\u002d")
     return f" {COMPOSE_MARK} {text} "
 
@@ -87,6 +93,8 @@ def read_compose_spec(urdf: bytes) -> dict[str, object] | None:
     if found is None:
         return None
     try:
+        import json
+
         spec = json.loads(found.group(1).decode("utf-8"))
     except ValueError:
         return None
@@ -166,7 +174,7 @@ class RobotRecipe:
         added = {k: {"joint": joint, "placement": placement.homogeneous[:3].tolist()}
                  for k, (joint, placement) in (frames or {}).items() if k in used}
         return cls("urdf", robot.name, robot.base, robot.locked, robot.endpoints,
-                   path=str(file), sha256=hashlib.sha256(data).hexdigest(),
+                   path=str(file), sha256=_sha256(data),
                    gravity=robot.gravity, frames=added, srdf=robot.srdf,
                    compose_spec=compose_spec)
 

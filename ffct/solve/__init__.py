@@ -7,6 +7,11 @@ condition numbers; :mod:`ffct.solve.qp` the same Equation with limits (proxsuite
 A compiled backend implements :func:`solve_equation` for the same inputs.
 """
 
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
 from ffct.solve.dense import (
     COND_LIMIT,
     Scaling,
@@ -22,7 +27,25 @@ from ffct.solve.dense import (
     solve_square,
 )
 from ffct.solve.equation import Block, Equation, Solution, Structure, solve_equation, solve_rows
-from ffct.solve.qp import EquationQP, QPSolve
+
+if TYPE_CHECKING:
+    from ffct.solve.qp import EquationQP, QPSolve
+
+# The QP (controllers with limits) on first use (PEP 562).
+_LAZY = {"EquationQP": "ffct.solve.qp", "QPSolve": "ffct.solve.qp"}
+
+
+def __getattr__(name: str) -> object:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'ffct.solve' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY})
 
 __all__ = [
     "COND_LIMIT",

@@ -18,6 +18,11 @@ To add a task type, write one module with a :class:`Task` and a :class:`BoundTas
 subclass; controllers stack whatever rows their tasks give.
 """
 
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
 from ffct.tasks.base import (
     CENTER_OF_MASS,
     BoundTask,
@@ -31,12 +36,42 @@ from ffct.tasks.base import (
     state_kinematics,
     task_kinematics,
 )
-from ffct.tasks.body import BodyTask
-from ffct.tasks.com import COM_ROWS, BoundCenterOfMassTask, CenterOfMassTask
-from ffct.tasks.fit import TaskFit, fit_endpoint_tasks, fitting_kinds
 from ffct.tasks.frame import BoundEndpointTask, EndpointTask, endpoint_tasks
 from ffct.tasks.kinds import AXES, LWA, PLANAR_ROWS, TASK_ROWS, kind_rows, row_index
-from ffct.tasks.relative import BoundRelativePoseTask, RelativePoseTask
+
+if TYPE_CHECKING:
+    from ffct.tasks.body import BodyTask
+    from ffct.tasks.com import COM_ROWS, BoundCenterOfMassTask, CenterOfMassTask
+    from ffct.tasks.fit import TaskFit, fit_endpoint_tasks, fitting_kinds
+    from ffct.tasks.relative import BoundRelativePoseTask, RelativePoseTask
+
+# The other task types on first use (PEP 562): endpoint tasks are what a first control
+# step needs.
+_LAZY = {
+    "BodyTask": "ffct.tasks.body",
+    "COM_ROWS": "ffct.tasks.com",
+    "BoundCenterOfMassTask": "ffct.tasks.com",
+    "CenterOfMassTask": "ffct.tasks.com",
+    "TaskFit": "ffct.tasks.fit",
+    "fit_endpoint_tasks": "ffct.tasks.fit",
+    "fitting_kinds": "ffct.tasks.fit",
+    "BoundRelativePoseTask": "ffct.tasks.relative",
+    "RelativePoseTask": "ffct.tasks.relative",
+}
+
+
+def __getattr__(name: str) -> object:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'ffct.tasks' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY})
+
 
 __all__ = [
     "AXES",
