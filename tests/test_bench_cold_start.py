@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 import json
 import sys
 
@@ -106,3 +107,26 @@ def test_text_shows_each_program_against_its_own_reference():
     assert lines[5].split()[:7] == ["ffct,", "second", "run", "2.00", "s", "4.00x", "(CPU"]
     assert lines[7].split()[-6:-4] == ["25.00x", "(CPU"]  # against pinocchio without bytecode
     assert lines[-1].split() == ["ffct", "--help", "0.90", "s", "imports", "pinocchio:", "yes"]
+
+
+#: What a fresh process's first control step (the cold-start program: a catalog robot,
+#: both endpoint controllers, one step each) has no use for, and so must not import: the
+#: readers of URDF checks, MJCF and SRDF (xml.etree), hashing and serialization, the
+#: cooperative controllers and their objects, the QP, the scaling family's generator,
+#: SciPy, example-robot-data, progress bars and plots.
+UNUSED_BY_A_FIRST_STEP = (
+    "xml.etree.ElementTree", "hashlib", "json", "difflib", "importlib.resources", "tempfile",
+    "ffct.robot.urdf", "ffct.robot.mjcf", "ffct.robot.srdf", "ffct.controllers.cooperative",
+    "ffct.objects", "ffct.solve.qp", "ffct.spacecraft", "ffct.tasks.fit", "scipy",
+    "example_robot_data", "tqdm", "matplotlib")
+
+
+def test_first_control_step_imports_only_what_it_uses(tmp_path):
+    from ffct import _native
+
+    code = cold_start.FFCT_PROGRAM + "\nprint(sorted(sys.modules))"
+    _, _, out = cold_start.timed_run("first step", [sys.executable, "-c", code],
+                                     cold_start._base_env(), tmp_path)
+    modules = set(ast.literal_eval(out.strip().splitlines()[-1]))
+    assert sorted(modules.intersection(UNUSED_BY_A_FIRST_STEP)) == []
+    assert ("ffct._native_ext" in modules) == _native.available  # the compiled step ran

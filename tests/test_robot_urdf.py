@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib.util
 import sys
 import warnings
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +16,8 @@ import ffct
 from ffct.catalog import urdf_dir
 from ffct.controllers import FullOrderController, SimplifiedController
 from ffct.robot import build_model, describe_urdf
+from ffct.robot.loading import CHECKED_URDFS, _read_urdf
+from ffct.robot.urdf import read_urdf
 from ffct.tasks import EndpointTask
 
 LIMIT = '<limit lower="-3" upper="3" effort="50" velocity="2"/>'
@@ -128,6 +131,35 @@ def test_catalog_robots_load_without_warnings():
         warnings.simplefilter("error", ffct.FfctWarning)
         for name in ffct.names():
             ffct.load(name)
+
+
+def test_shipped_urdfs_are_checked_once_and_read_alike(tmp_path):
+    """The files of CHECKED_URDFS need no repair; Pinocchio alone reads the same model.
+
+    An edited copy (another size or CRC) goes through the checks again: here one with a
+    defect the checks repair, with their warning.
+    """
+    shipped = sorted(p.name for p in urdf_dir().glob("*.urdf"))
+    assert sorted(CHECKED_URDFS.values()) == shipped
+    for (size, crc), name in CHECKED_URDFS.items():
+        path = urdf_dir() / name
+        data = path.read_bytes()
+        assert (len(data), zlib.crc32(data)) == (size, crc), (
+            f"urdf/{name} changed: record its size and CRC-32 in CHECKED_URDFS "
+            "(ffct/robot/loading.py) once describe_urdf accepts it without repairs")
+        base = "planar" if name.startswith("planar") else "free-flyer"
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            description = describe_urdf(path, base)
+        assert description.repairs == () and description.mimics == ()
+        model, mimics = _read_urdf(path, base)
+        assert mimics == () and model == read_urdf(path, base).model
+    edited = tmp_path / "edited.urdf"
+    text = (urdf_dir() / "spacecraft_7dof.urdf").read_text()
+    edited.write_text(text.replace('<robot name="spacecraft_7dof"', "<robot", 1))
+    with pytest.warns(ffct.UrdfRepairWarning, match="no name attribute"):
+        model, _ = _read_urdf(edited, "free-flyer")
+    assert model.nv == 13
 
 
 def test_repaired_robot_runs_through_both_controllers(write):
