@@ -62,8 +62,8 @@ BACKENDS = ("auto", "native", "python")
 #: "free-drift" (the body's torque-free motion, ``(S^T I S) qdd_b = -S^T (v x* I v)``
 #: with ``I`` its spatial inertia about the body frame origin).
 BODY_MOTIONS = ("constant-twist", "zero", "free-drift")
-#: Methods of structured blocks: "auto" (by arms when they split into independent arms
-#: and have more than 18 task rows, else dense), or either one forced.
+#: Methods of structured blocks: "auto" (by arms when they split into two or more
+#: independent arms, else dense), or either one forced.
 METHODS = ("auto", "eliminate", "hub")
 #: The stages of a compiled step (NativeStep.time_stages).
 STAGES = ("kinematics", "rows", "solve", "rnea", "wrenches")
@@ -165,9 +165,7 @@ class NativeStep:
 
 def unsupported_reason(controller: Any) -> str:
     """Why ``controller`` has no compiled step ("" when it has one)."""
-    from ffct.tasks.com import BoundCenterOfMassTask
-    from ffct.tasks.frame import BoundEndpointTask
-    from ffct.tasks.relative import BoundRelativePoseTask
+    import sys
 
     if _ext is None:
         return f"the compiled step is not available: {reason}"
@@ -179,7 +177,9 @@ def unsupported_reason(controller: Any) -> str:
         hooks = sorted(h for h in _HOOKS if h in vars(cls))
         if hooks:
             return f"{cls.__name__} overrides {', '.join(hooks)}"
-    known = (BoundEndpointTask, BoundCenterOfMassTask, BoundRelativePoseTask)
+    # the task types the step knows, of the modules imported (a task of a type whose
+    # module was never imported is none of them): a first step imports none it does not use
+    known = {getattr(sys.modules.get(module), name, None) for module, name in _KNOWN_TASKS}
     for t in controller.tasks:
         if type(t) not in known:
             return f"task {t.label} is a {type(t).__name__}, which the compiled step does not know"
@@ -194,6 +194,12 @@ def unsupported_reason(controller: Any) -> str:
             return (f"redundancy={controller.redundancy!r} with damped hard rows is solved "
                     "on the Python path")
     return ""
+
+
+#: The bound task types the compiled step implements: (module, class).
+_KNOWN_TASKS = (("ffct.tasks.frame", "BoundEndpointTask"),
+                ("ffct.tasks.com", "BoundCenterOfMassTask"),
+                ("ffct.tasks.relative", "BoundRelativePoseTask"))
 
 
 def _floats(values: Any) -> list[float]:

@@ -37,6 +37,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -55,7 +56,6 @@ from ffct.robot.state import UNIT_NORM_TOL
 from ffct.solve import (
     COND_LIMIT,
     Equation,
-    EquationQP,
     Solution,
     Structure,
     check_condition,
@@ -73,6 +73,9 @@ from ffct.tasks import (
     row_index,
     state_kinematics,
 )
+
+if TYPE_CHECKING:
+    from ffct.solve.qp import EquationQP
 
 __all__ = ["ControlResult", "Controller", "Limits", "Posture", "TaskState"]
 
@@ -126,6 +129,34 @@ class ControlResult:
         out = self.generalized_force.copy()
         out[: self.body_nv] = 0.0 if body_wrench is None else body_wrench
         return out
+
+
+def _result_maker() -> Callable[[np.ndarray, np.ndarray, int, float | None], ControlResult]:
+    """``ControlResult(force, qdd, body_nv, arm_inertia_ratio=ratio)`` at half the cost.
+
+    The frozen dataclass's ``__init__`` sets each field through ``object.__setattr__``;
+    the slots' own descriptors do the same in a quarter of a microsecond less, which is
+    a tenth of a compiled step on a small robot.
+    """
+    slots = ControlResult.__dict__
+    set_force, set_qdd, set_nb, set_ratio = (
+        slots[name].__set__ for name in ("generalized_force", "qdd", "body_nv",
+                                         "arm_inertia_ratio"))
+    new = object.__new__
+
+    def result(force: np.ndarray, qdd: np.ndarray, body_nv: int,
+               ratio: float | None) -> ControlResult:
+        out = new(ControlResult)
+        set_force(out, force)
+        set_qdd(out, qdd)
+        set_nb(out, body_nv)
+        set_ratio(out, ratio)
+        return out
+
+    return result
+
+
+_result = _result_maker()
 
 
 def _stack(rows: list[Rows], nv: int) -> Rows:
@@ -285,6 +316,8 @@ class Controller(NativeBackend):
         self.redundant = any(b.redundant for b in self.structure.blocks)
         if self.limits is not None:
             accel, torque = self._qp_bounds
+            from ffct.solve.qp import EquationQP  # lazy: only controllers with limits
+
             self._qp = EquationQP(np.r_[np.full(nb, np.inf), accel], torque,
                                   self.limits.soft_tasks, self.limits.task_weight,
                                   f"{self.name} controller QP")
@@ -356,7 +389,7 @@ class Controller(NativeBackend):
 
     def _finish_native(self, out: tuple) -> ControlResult:
         """The result from the compiled step's ``(force, qdd, cond, ratio)``."""
-        return ControlResult(out[0], out[1], self.nb, arm_inertia_ratio=self._native_ratio(out[3]))
+        return _result(out[0], out[1], self.nb, self._native_ratio(out[3]))
 
     def _native_ratio(self, value: float) -> float | None:
         """The indicator from the compiled step's value (:meth:`_indicator`): none here."""

@@ -47,6 +47,28 @@ struct Step::Impl {
   Eigen::Matrix<double, 6, 6> ratio_weights;  ///< K of the arm-inertia ratio
   bool has_ratio = false;
   double last_ratio = kNaN;
+  /// Each joint's body: mass, centre of mass and rotational inertia about it (joint axes).
+  struct Body {
+    double mass = 0.0;
+    Eigen::Vector3d lever = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+  };
+  /// A subtree's composite inertia about the root joint's origin, world axes (momentum()).
+  struct Composite {
+    double mass = 0.0;
+    Eigen::Vector3d first = Eigen::Vector3d::Zero();     ///< mass times centre of mass
+    double inertia[6] = {};  ///< rotational, about the origin: xx, yy, zz, xy, xz, yz
+  };
+  std::vector<Body> bodies;
+  std::vector<Composite> world, composite;  ///< per joint: its body's, its subtree's
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  std::vector<Vector6> force0, dacc, force;  ///< per joint, in its frame (rnea_local())
+  Vector6 rate0 = Vector6::Zero();           ///< the bodies' forces at qdd = 0, world, about o
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();  ///< o: the root joint's origin
+  std::vector<double> subspace;  ///< each v column's motion subspace column S (6), joint frame
+  /// RNEA from the bodies' pass (rnea_local()): for joints whose S is constant in their
+  /// frame; not for a closed chain (its wrench distribution reads rnea()'s data).
+  bool fast_rnea = false;
   Eigen::Map<const Vector> map(const double* p, Index n) const { return {p, n}; }
 
   Impl(const Model& m, const StepSpec& s)
@@ -138,6 +160,16 @@ struct Step::Impl {
       if (s.wrench.object_joint <= 0 || s.wrench.object_joint >= static_cast<long>(model.njoints))
         throw std::invalid_argument("wrench distribution: bad object joint");
     }
+    for (pinocchio::JointIndex j = 0; j < static_cast<pinocchio::JointIndex>(model.njoints); ++j) {
+      const auto& y = model.inertias[j];
+      bodies.push_back(Body{y.mass(), y.lever(), y.inertia().matrix()});
+    }
+    world.resize(model.njoints);
+    composite.resize(model.njoints);
+    force0.assign(model.njoints, Vector6::Zero());
+    dacc.assign(model.njoints, Vector6::Zero());
+    force.assign(model.njoints, Vector6::Zero());
+    fast_rnea = !wrench && constant_subspaces();
     if (!s.q_ref.empty() && static_cast<Index>(s.q_ref.size()) != model.nq)
       throw std::invalid_argument("q_ref must have nq entries");
     q_ref = s.q_ref.empty() ? Vector::Zero(model.nq) : map(s.q_ref.data(), model.nq).eval();
@@ -146,6 +178,33 @@ struct Step::Impl {
     zero = Vector::Zero(model.nv);
     qdd = Vector::Zero(model.nv);
     drift = Vector::Zero(6);
+  }
+
+  /// Whether every joint's motion subspace S is constant in its frame (the joint types
+  /// below), and if so S of every v column in ``subspace``.
+  bool constant_subspaces() {
+    static const char* const kConstant[] = {
+        "JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned",
+        "JointModelRUBX", "JointModelRUBY", "JointModelRUBZ",
+        "JointModelRevoluteUnboundedUnaligned", "JointModelPX", "JointModelPY", "JointModelPZ",
+        "JointModelPrismaticUnaligned", "JointModelFreeFlyer", "JointModelPlanar",
+        "JointModelSpherical", "JointModelTranslation", "JointModelHX", "JointModelHY",
+        "JointModelHZ", "JointModelHelicalUnaligned"};
+    if (model.nvExtended != model.nv) return false;
+    for (pinocchio::JointIndex i = 1; i < static_cast<pinocchio::JointIndex>(model.njoints); ++i) {
+      const std::string name = model.joints[i].shortname();
+      if (std::find(std::begin(kConstant), std::end(kConstant), name) == std::end(kConstant))
+        return false;
+    }
+    Data scratch(model);
+    pinocchio::forwardKinematics(model, scratch, pinocchio::neutral(model));
+    subspace.assign(6 * model.nv, 0.0);
+    for (pinocchio::JointIndex i = 1; i < static_cast<pinocchio::JointIndex>(model.njoints); ++i) {
+      const Eigen::Matrix<double, 6, Eigen::Dynamic> s = scratch.joints[i].S().matrix();
+      for (int k = 0; k < model.nvs[i]; ++k)
+        for (int a = 0; a < 6; ++a) subspace[6 * (model.idx_vs[i] + k) + a] = s(a, k);
+    }
+    return true;
   }
 
   std::vector<RowGroup> groups(const std::vector<std::unique_ptr<RowSource>>& sources) const {
@@ -164,8 +223,10 @@ struct Step::Impl {
     // then the joint Jacobians (the frames' rows)
     pinocchio::forwardKinematics(model, data, q_, v_, zero);
     pinocchio::computeJointJacobians(model, data);
+    const bool own_momentum = pass.centroidal && model.nvExtended == model.nv;
+    if (fast_rnea || own_momentum) bodies_pass(own_momentum);
     if (pass.centroidal) {
-      if (model.nvExtended == model.nv) {
+      if (own_momentum) {
         momentum();
       } else {  // mimic joints: data.J has extra columns; let Pinocchio map them
         pinocchio::computeCentroidalMomentumTimeVariation(model, data);
@@ -180,37 +241,160 @@ struct Step::Impl {
     }
   }
 
-  /// The momentum rows from the placements, velocities, accelerations at qdd = 0 and
-  /// joint Jacobians already in data, in one pass over the joints: A_g (Eq. 6), each
-  /// subtree's composite inertia (world frame) acting on its joint's columns, and its
-  /// drift A_g-dot v, the sum of the bodies' momentum rates at qdd = 0; both moved to
-  /// the centre of mass. Pinocchio's computeCentroidalMap and
-  /// computeCentroidalMomentumTimeVariation compute the same with a kinematics pass and
-  /// a backward pass of their own.
-  void momentum() {
-    pinocchio::Force rate = pinocchio::Force::Zero();  // world axes, about the origin
-    data.oYcrb[0].setZero();
-    for (pinocchio::JointIndex i = 1; i < static_cast<pinocchio::JointIndex>(model.njoints); ++i) {
-      const auto& inertia = model.inertias[i];
-      const pinocchio::Force h = inertia * data.v[i];
-      rate += data.oMi[i].act(inertia * data.a[i] + data.v[i].cross(h));
-      data.oYcrb[i] = data.oMi[i].act(inertia);
+  /// Each body's inertial force at qdd = 0, ``I a + v x* I v``, in its joint's frame
+  /// (``force0``: RNEA's body forces at qdd = 0, from the velocities and accelerations
+  /// in data); with momentum rows (``centroidal``) also, in world axes about the root
+  /// joint's origin ``o``, their sum (``rate0``) and each body's inertia (``world``):
+  /// what the momentum rows' drift and composite inertias are made of. About ``o``, not
+  /// the world's origin, whose distance would cancel in the move to the centre of mass.
+  FFCT_CLONES void bodies_pass(bool centroidal) {
+    using V3 = Eigen::Vector3d;
+    using M3 = Eigen::Matrix3d;
+    const auto nj = static_cast<pinocchio::JointIndex>(model.njoints);
+    origin = nj > 1 ? V3(data.oMi[1].translation()) : V3::Zero();
+    rate0.setZero();
+    for (pinocchio::JointIndex i = 1; i < nj; ++i) {
+      const Body& body = bodies[i];
+      const double m = body.mass;
+      const V3& c = body.lever;
+      const M3& ic = body.inertia;  // about the body's centre of mass, joint axes
+      const auto& v = data.v[i];
+      const auto& acc = data.a[i];
+      const V3 w = v.angular(), vl = v.linear();
+      // h = I v, f = I a + v x* h (joint frame)
+      const V3 hl = m * (vl + w.cross(c));
+      const V3 ha = ic * w + c.cross(hl);
+      const V3 aw = acc.angular();
+      V3 fl = m * (acc.linear() + aw.cross(c));
+      V3 fa = ic * aw + c.cross(fl);
+      fa += w.cross(ha) + vl.cross(hl);
+      fl += w.cross(hl);
+      force0[i].head<3>() = fl;
+      force0[i].tail<3>() = fa;
+      if (!centroidal) continue;
+      const M3& r = data.oMi[i].rotation();
+      const V3 p = data.oMi[i].translation() - origin;
+      const V3 wl = r * fl;
+      rate0.head<3>() += wl;
+      rate0.tail<3>() += r * fa + p.cross(wl);
+      const V3 cw = r * c + p;
+      // R I_c R^T + m (|cw|^2 1 - cw cw^T): six entries (xx, yy, zz, xy, xz, yz)
+      const M3 ri = r * ic;
+      const V3 mc = m * cw;
+      const double s2 = mc.dot(cw);
+      Composite& y = world[i];
+      y.mass = m;
+      y.first = mc;
+      y.inertia[0] = ri.row(0).dot(r.row(0)) + s2 - mc[0] * cw[0];
+      y.inertia[1] = ri.row(1).dot(r.row(1)) + s2 - mc[1] * cw[1];
+      y.inertia[2] = ri.row(2).dot(r.row(2)) + s2 - mc[2] * cw[2];
+      y.inertia[3] = ri.row(0).dot(r.row(1)) - mc[0] * cw[1];
+      y.inertia[4] = ri.row(0).dot(r.row(2)) - mc[0] * cw[2];
+      y.inertia[5] = ri.row(1).dot(r.row(2)) - mc[1] * cw[2];
     }
-    for (pinocchio::JointIndex i = model.njoints - 1; i > 0; --i) {
-      const auto& composite = data.oYcrb[i];
+  }
+
+  /// The momentum rows from the bodies' pass (bodies_pass()) and the joint Jacobians,
+  /// in one backward pass over the joints: A_g (Eq. 6), each subtree's composite
+  /// inertia acting on its joint's columns, and its drift A_g-dot v, the sum of the
+  /// bodies' inertial forces at qdd = 0; both moved to the centre of mass. A composite
+  /// inertia is a mass, a first moment and a rotational inertia about ``o`` (world
+  /// axes), so that a subtree's is the sum of its bodies'. Pinocchio's
+  /// computeCentroidalMap and computeCentroidalMomentumTimeVariation compute the same
+  /// with a kinematics pass and a backward pass of their own.
+  FFCT_CLONES void momentum() {
+    using V3 = Eigen::Vector3d;
+    const auto nj = static_cast<pinocchio::JointIndex>(model.njoints);
+    const V3& o = origin;
+    for (pinocchio::JointIndex i = 1; i < nj; ++i) composite[i] = world[i];
+    composite[0] = Composite{};
+    for (pinocchio::JointIndex i = nj - 1; i > 0; --i) {
+      const Composite& y = composite[i];
+      const double* in = y.inertia;
       for (int k = 0; k < model.nvs[i]; ++k) {
-        const Index c = model.idx_vs[i] + k;
-        data.Ag.col(c) = (composite * pinocchio::Motion(data.J.col(c))).toVector();
+        const Index col = model.idx_vs[i] + k;
+        double* ag = data.Ag.col(col).data();
+        const double* jc = data.J.col(col).data();  // world axes, at the world origin
+        const V3 w(jc[3], jc[4], jc[5]);
+        const V3 vo = V3(jc[0], jc[1], jc[2]) + w.cross(o);
+        const V3 lin = y.mass * vo + w.cross(y.first);
+        const V3 ang = V3(in[0] * w[0] + in[3] * w[1] + in[4] * w[2],
+                          in[3] * w[0] + in[1] * w[1] + in[5] * w[2],
+                          in[4] * w[0] + in[5] * w[1] + in[2] * w[2]) + y.first.cross(vo);
+        for (int a = 0; a < 3; ++a) {
+          ag[a] = lin[a];
+          ag[3 + a] = ang[a];
+        }
       }
-      data.oYcrb[model.parents[i]] += composite;
+      Composite& parent = composite[model.parents[i]];
+      parent.mass += y.mass;
+      parent.first += y.first;
+      for (int a = 0; a < 6; ++a) parent.inertia[a] += in[a];
     }
-    const Eigen::Vector3d com = data.oYcrb[0].lever();
+    const Composite& all = composite[0];
+    const V3 g = all.mass > 0.0 ? V3(all.first / all.mass) : V3::Zero();  // com - o
     for (Index c = 0; c < model.nv; ++c) {
-      const Eigen::Vector3d linear = data.Ag.col(c).head<3>();
-      data.Ag.col(c).tail<3>() += linear.cross(com);
+      auto ag = data.Ag.col(c);
+      const V3 linear = ag.head<3>();
+      ag.tail<3>() += linear.cross(g);
     }
-    data.dhg = rate;
-    data.dhg.angular() += rate.linear().cross(com);
+    const V3 rate_l = rate0.head<3>();
+    data.dhg.linear() = rate_l;
+    data.dhg.angular() = rate0.tail<3>() + rate_l.cross(g);
+  }
+
+  /// Inverse dynamics (RNEA) at ``qdd_`` into data.tau from the bodies' forces at
+  /// qdd = 0 (bodies_pass()) and the placements of the kinematics pass: Pinocchio's
+  /// rnea() less what that pass already did (the joints' transforms and velocities, the
+  /// velocity terms of the accelerations and forces). Joint frames, as Pinocchio's:
+  /// the acceleration a body adds over qdd = 0 is its parent's, moved, plus its joint's
+  /// S qdd (the root's parent: minus gravity), its force ``force0`` plus ``I`` times that;
+  /// a joint's torque is ``S^T`` its subtree's force.
+  FFCT_CLONES void rnea_local(const Vector& qdd_) {
+    using V3 = Eigen::Vector3d;
+    using M3 = Eigen::Matrix3d;
+    const auto nj = static_cast<pinocchio::JointIndex>(model.njoints);
+    dacc[0].head<3>() = -model.gravity.linear();
+    dacc[0].tail<3>() = -model.gravity.angular();
+    for (pinocchio::JointIndex i = 1; i < nj; ++i) {
+      const M3& r = data.liMi[i].rotation();
+      const V3& t = data.liMi[i].translation();
+      const Vector6& ap = dacc[model.parents[i]];
+      const V3 apw = ap.tail<3>();
+      V3 w = r.transpose() * apw;
+      V3 l = r.transpose() * (ap.head<3>() - t.cross(apw));
+      const Index col0 = model.idx_vs[i];
+      for (int k = 0; k < model.nvs[i]; ++k) {
+        const double* sk = subspace.data() + 6 * (col0 + k);
+        const double x = qdd_[col0 + k];
+        for (int a = 0; a < 3; ++a) {
+          l[a] += sk[a] * x;
+          w[a] += sk[3 + a] * x;
+        }
+      }
+      dacc[i].head<3>() = l;
+      dacc[i].tail<3>() = w;
+      const Body& body = bodies[i];
+      const V3 fl = body.mass * (l - body.lever.cross(w));
+      force[i].head<3>() = force0[i].head<3>() + fl;
+      force[i].tail<3>() = force0[i].tail<3>() + body.inertia * w + body.lever.cross(fl);
+    }
+    for (pinocchio::JointIndex i = nj - 1; i > 0; --i) {
+      const Vector6& f = force[i];
+      const Index col0 = model.idx_vs[i];
+      for (int k = 0; k < model.nvs[i]; ++k) {
+        const double* sk = subspace.data() + 6 * (col0 + k);
+        double tau = 0.0;
+        for (int a = 0; a < 6; ++a) tau += sk[a] * f[a];
+        data.tau[col0 + k] = tau;
+      }
+      const M3& r = data.liMi[i].rotation();
+      const V3& t = data.liMi[i].translation();
+      const V3 fl = r * f.head<3>();
+      Vector6& fp = force[model.parents[i]];
+      fp.head<3>() += fl;
+      fp.tail<3>() += r * f.tail<3>() + t.cross(fl);
+    }
   }
 
   /// Rows of every source into the Equation: hard h = target - drift, task t = a_des - drift.
@@ -347,7 +531,10 @@ struct Step::Impl {
     const double cond = solver->solve(*eq, qdd);
     lap(2);
     // inverse dynamics at the planned accelerations, full state (Eq. 12's last step)
-    pinocchio::rnea(model, data, q, *vm, qdd);
+    if (fast_rnea)
+      rnea_local(qdd);
+    else
+      pinocchio::rnea(model, data, q, *vm, qdd);
     lap(3);
     Eigen::Map<Vector> f(force, model.nv);
     f = data.tau;
