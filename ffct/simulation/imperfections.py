@@ -202,29 +202,58 @@ class Sensor:
         """Origin of the sensing grid per body position axis [m], drawn from the seed."""
         return None if self._offset is None else self._offset.copy()
 
+    @property
+    def draws(self) -> int:
+        """Standard normal draws per measurement (0: no noise).
+
+        In the order :meth:`apply` reads them: the body position's noise, the joint
+        angles' then the body angle's, the velocities'.
+        """
+        imp, base = self.imperfections, self.robot.base
+        angle = self.robot.n_joints + {"planar": 1, "free-flyer": 3}.get(base, 0)
+        return ((len(self._pos) if imp.position_noise else 0)
+                + (angle if imp.angle_noise else 0) + (self.robot.nv if imp.rate_noise else 0))
+
     def measure(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The measured ``(q, v)``."""
+        """The measured ``(q, v)``, its noise drawn from :attr:`rng`."""
+        if self._exact:
+            return q, v
+        return self.apply(q, v, self.rng.standard_normal(self.draws))
+
+    def apply(self, q: np.ndarray, v: np.ndarray,
+              draws: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The measured ``(q, v)`` for given standard normal draws (:attr:`draws` of them).
+
+        One call of ``rng.standard_normal(n)`` gives the numbers that separate calls of
+        ``rng.normal(0, sigma)`` for each part would, scaled: a run's draws can be made
+        up front (the compiled loop, :mod:`ffct.simulation.compiled`).
+        """
         if self._exact:
             return q, v
         imp, q_m, v_m = self.imperfections, q.copy(), v.copy()
+        d = 0
         if self._pos:
             pos = q_m[self._pos]
             if imp.position_noise:
-                pos = pos + self.rng.normal(0.0, imp.position_noise, pos.shape)
+                pos = pos + imp.position_noise * draws[:len(pos)]
+                d = len(pos)
             if self._steps is not None:
                 pos = np.round((pos - self._offset) / self._steps) * self._steps + self._offset
             q_m[self._pos] = pos
         if imp.angle_noise:
-            nb = self.robot.body_nv
+            nb, nj = self.robot.body_nv, self.robot.n_joints
             noise = np.zeros(self.robot.nv)
-            noise[nb:] = self.rng.normal(0.0, imp.angle_noise, self.robot.n_joints)
+            noise[nb:] = imp.angle_noise * draws[d:d + nj]
+            d += nj
             if self.robot.base == "planar":
-                noise[2] = self.rng.normal(0.0, imp.angle_noise)
+                noise[2] = imp.angle_noise * draws[d]
+                d += 1
             elif self.robot.base == "free-flyer":
-                noise[3:6] = self.rng.normal(0.0, imp.angle_noise, 3)
+                noise[3:6] = imp.angle_noise * draws[d:d + 3]
+                d += 3
             q_m = pin.integrate(self.robot.model, q_m, noise)
         if imp.rate_noise:
-            v_m += self.rng.normal(0.0, imp.rate_noise, v_m.shape)
+            v_m += imp.rate_noise * draws[d:d + self.robot.nv]
         return q_m, v_m
 
 

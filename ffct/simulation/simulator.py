@@ -67,6 +67,8 @@ __all__ = ["AxisMetrics", "ControlLaw", "Metrics", "Monitor", "SimulationLog",
            "SimulationSettings", "Simulator", "compute_metrics"]
 
 ControlLaw = Callable[[float, np.ndarray, np.ndarray], ControlResult]
+#: The loops a simulator runs on (``Simulator(backend=...)``).
+LOOP_BACKENDS = ("auto", "native", "python")
 
 _LOG_FIELDS = ("t", "q", "v", "tau", "tau_commanded", "position", "rotation",
                "reference_position", "reference_rotation", "body_position", "body_rotation",
@@ -169,10 +171,19 @@ class Simulator:
             energy checks (non-finite states always stop a run).
         saturation_warning: Warn when an actuator saturates in more than this
             fraction of the control samples, in [0, 1].
+        on_singular: "stop" or "damp" when the controller's equation becomes singular
+            (:class:`~ffct.simulation.watch.RunWatch`).
+        backend: The loop that runs: "auto" (the compiled loop when the run is made
+            only of what it knows, :mod:`ffct.simulation.compiled`, else the Python
+            loop), "native" (required) or "python" (the readable reference). The same
+            logs either way (to round-off); ``log.meta["loop"]`` says which ran and
+            ``log.meta["loop_note"]`` why not the compiled one.
 
     Raises:
         ConfigurationError: Gains that are not finite and positive, a saturation
-            fraction outside [0, 1], or an unknown monitor frame.
+            fraction outside [0, 1], an unknown monitor frame, an unknown backend, or
+            ``backend="native"`` for a run the compiled loop cannot do (the message
+            says why).
     """
 
     def __init__(self, plant: Plant, control: ControlLaw, monitors: Sequence[Monitor] = (),
@@ -181,7 +192,7 @@ class Simulator:
                  passive: Sequence[int] = (), *, gains: TaskSpacePD | None = None,
                  divergence: DivergenceCriterion | None = DEFAULT_DIVERGENCE,
                  saturation_warning: float = SATURATION_WARNING_FRACTION,
-                 on_singular: str = "stop") -> None:
+                 on_singular: str = "stop", backend: str = "auto") -> None:
         self.plant = plant
         self.control = control
         self.imperfections = imperfections or Imperfections()
@@ -207,6 +218,24 @@ class Simulator:
         self.saturation_warning = float(saturation_warning)
         RunWatch(robot, control, on_singular)  # checks on_singular now
         self.on_singular = on_singular
+        if backend not in LOOP_BACKENDS:
+            raise ConfigurationError("backend", f"unknown {backend!r}; backends are: "
+                                     f"{', '.join(LOOP_BACKENDS)}")
+        self.backend = backend
+        if backend == "native":
+            self._loop_choice()  # refuses now a run that cannot be compiled
+
+    def _loop_choice(self) -> tuple[str, str]:
+        """The loop a run takes ("compiled" or "python") and why not the compiled one."""
+        if self.backend == "python":
+            return "python", "backend='python' was asked for"
+        from ffct.simulation.compiled import unsupported_reason
+
+        why = unsupported_reason(self)
+        if why and self.backend == "native":
+            raise ConfigurationError("backend", f"the compiled loop cannot run this: {why}; "
+                                     "use backend='auto' or 'python'")
+        return ("python", why) if why else ("compiled", "")
 
     def sampled_loop_radius(self, settings: SimulationSettings) -> float | None:
         """Spectral radius of the ideal sampled PD loop at these settings (None: no gains)."""
@@ -282,13 +311,42 @@ class Simulator:
 
             bar = tqdm(total=n_ctrl, unit="ctrl", desc=str((meta or {}).get("label", "simulate")),
                        leave=False, mininterval=0.5, disable=None)  # None: only on a tty
+        loop, note = self._loop_choice()
         info = {"settings": settings, "imperfections": imp.describe(),
-                "divergence": self.divergence, "sampled_loop_radius": radius, **(meta or {})}
+                "divergence": self.divergence, "sampled_loop_radius": radius,
+                "loop": loop, "loop_note": note, **(meta or {})}
         pending: ControlResult | None = None
         work = 0.0
+        start_k = 0
         wall0 = time.perf_counter()
         try:
-            for k in range(n_ctrl + 1):
+            if loop == "compiled":
+                from ffct.simulation import compiled
+
+                run = compiled.build(self, settings)
+                engine, logs, drawn = run.start(q, v, guard)
+                step = compiled.chunks(n_ctrl, progress)
+                event = 0
+                while engine.next <= n_ctrl and event == 0:
+                    event = engine.advance(engine.next + step)
+                    if bar is not None:
+                        bar.update(engine.next - bar.n)
+                    elif callable(progress):
+                        progress((engine.next - 1) / settings.control_rate)
+                if event == 0:
+                    log = SimulationLog(labels=tuple(m.label for m in self.monitors),
+                                        meta={**info, "wall_time": time.perf_counter() - wall0},
+                                        **{f: logs[f] for f in _LOG_FIELDS})
+                    self._warn_saturation(log)
+                    return log
+                handover = run.handover(engine, logs, drawn, event, guard,
+                                        lambda: self._watch(settings))
+                start_k, q, v, work = handover.k, handover.q, handover.v, handover.work
+                pending, rows, watch = handover.pending, handover.rows, handover.watch
+                info["loop_note"] = (f"handed to the Python loop at t = "
+                                     f"{start_k / settings.control_rate:.4g} s "
+                                     f"({compiled.EVENTS.get(event, 'an event')})")
+            for k in range(start_k, n_ctrl + 1):
                 t = k / settings.control_rate
                 q_m, v_m = self.sensor.measure(q, v)
                 try:

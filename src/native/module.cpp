@@ -137,6 +137,12 @@ int init_numpy() {
 
 }  // namespace
 
+namespace ffct::native {
+/// The C++ step of a Python ``Step`` (the compiled loop and the batched calls, batch.cpp).
+Step& step_of(nb::handle step) { return nb::cast<PyStep&>(step).step; }
+void bind_loop(nb::module_& m);  // batch.cpp
+}  // namespace ffct::native
+
 NB_MODULE(_native_ext, m) {
   if (init_numpy() < 0) throw nb::python_error();
   m.doc() = "ffct's compiled control step (kinematics, rows, solve, RNEA in one call)";
@@ -228,4 +234,6 @@ NB_MODULE(_native_ext, m) {
       .def_prop_ro("nv", [](const PyStep& s) { return s.nv; })
       .def_prop_ro("task_dim", [](const PyStep& s) { return s.m; })
       .def_prop_ro("extra_dim", [](const PyStep& s) { return s.nextra; });
+
+  ffct::native::bind_loop(m);
 }
