@@ -1,7 +1,7 @@
 """The compiled closed loop: a run of :class:`~ffct.simulation.simulator.Simulator` in C++.
 
 The extension (``ffct._native_ext``, ``src/native/loop.cpp``) runs what
-:meth:`Simulator.run <ffct.simulation.simulator.Simulator.run>` does, with the same
+:meth:`ffct.simulation.simulator.Simulator.run` does, with the same
 numbers to round-off (``tests/test_compiled_loop.py``: logs equal to 1e-9): the sensor
 (noise drawn by numpy up front, from the sensor's own generator, the vision grid), the
 tracker's task-space PD on the references (:class:`~ffct.feedback.HoldPoint` and
@@ -17,7 +17,7 @@ stops at the first control step where one of its checks could stop the run (the
 controller's condition number over its limit or a failed step, the run watch's
 condition threshold and speed limits, the divergence criterion, a state no longer
 finite after the period) and hands the run over with the state at the start of that
-step: :func:`handover` replays the divergence criterion over the rows logged so far,
+step: :meth:`CompiledRun.handover` replays the divergence criterion over the rows logged so far,
 rewinds the sensor's generator, and the Python loop redoes the step and raises its
 error (or carries on to the end). A run whose control law, controller, plant or
 references the compiled loop does not know runs on Python (:func:`unsupported_reason`
@@ -241,6 +241,8 @@ class CompiledRun:
             return len(refs) - 1
 
         spec.kp, spec.kv = float(tracker.pd.kp), float(tracker.pd.kv)
+        extra = ctrl._native_extra({})  # the known body acceleration (Eq. 13), or none
+        spec.extra = [] if extra is None else [float(x) for x in np.ravel(extra)]
         tasks = []
         for task, ref in zip(ctrl.tasks, tracker.references, strict=True):
             ts = ext.TrackSpec()

@@ -326,13 +326,15 @@ class Simulator:
                 run = compiled.build(self, settings)
                 engine, logs, drawn = run.start(q, v, guard)
                 step = compiled.chunks(n_ctrl, progress)
-                event = 0
-                while engine.next <= n_ctrl and event == 0:
-                    event = engine.advance(engine.next + step)
-                    if bar is not None:
-                        bar.update(engine.next - bar.n)
-                    elif callable(progress):
-                        progress((engine.next - 1) / settings.control_rate)
+                event, done = 0, 0
+                while done <= n_ctrl and event == 0:
+                    event = engine.advance(done + step)
+                    if engine.next > done:  # steps completed (as the Python loop reports)
+                        done = engine.next
+                        if bar is not None:
+                            bar.update(min(done, n_ctrl) - bar.n)
+                        elif callable(progress):
+                            progress((min(done, n_ctrl) - 1) / settings.control_rate)
                 if event == 0:
                     log = SimulationLog(labels=tuple(m.label for m in self.monitors),
                                         meta={**info, "wall_time": time.perf_counter() - wall0},

@@ -287,6 +287,7 @@ void bind_loop(nb::module_& m) {
       .def_rw("delay", &LoopSpec::delay)
       .def_rw("kp", &LoopSpec::kp)
       .def_rw("kv", &LoopSpec::kv)
+      .def_rw("extra", &LoopSpec::extra)
       .def_rw("references", &LoopSpec::references)
       .def_rw("tasks", &LoopSpec::tasks)
       .def_rw("monitors", &LoopSpec::monitors)

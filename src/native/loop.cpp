@@ -221,6 +221,8 @@ struct Loop::Impl {
         if (r < 0 || r > 5) throw std::invalid_argument("task rows must be in 0..5");
     }
     if (tdim != m) throw std::invalid_argument("the tasks' rows do not match the step's");
+    if (!spec.extra.empty() && static_cast<long>(spec.extra.size()) != step.extra_dim())
+      throw std::invalid_argument("extra: the step's extra input has another size");
     long watched = 0;
     for (const auto& mon : spec.monitors) {
       check_frame(model, mon.frame);
@@ -577,11 +579,12 @@ struct Loop::Impl {
     measure(arrays.draws ? arrays.draws + row * spec.draws : nullptr);
     track(t, row);
     double cond, squeeze = 0.0, wcond = 0.0;
+    const double* extra = spec.extra.empty() ? nullptr : spec.extra.data();
     try {
-      cond = cooperative ? step.compute(qm.data(), vm.data(), desired.data(), nullptr,
+      cond = cooperative ? step.compute(qm.data(), vm.data(), desired.data(), extra,
                                         force_out.data(), qdd_out.data(), wrenches, &squeeze,
                                         &wcond)
-                         : step.compute(qm.data(), vm.data(), desired.data(), nullptr,
+                         : step.compute(qm.data(), vm.data(), desired.data(), extra,
                                         force_out.data(), qdd_out.data());
     } catch (const std::exception&) {
       return LoopEvent::kController;
@@ -598,10 +601,10 @@ struct Loop::Impl {
       double estimate;
       try {
         estimate = cooperative
-                       ? watch_step->compute(qm.data(), vm.data(), desired.data(), nullptr,
+                       ? watch_step->compute(qm.data(), vm.data(), desired.data(), extra,
                                              watch_force.data(), watch_qdd.data(), watch_wrenches,
                                              &squeeze, &wcond)
-                       : watch_step->compute(qm.data(), vm.data(), desired.data(), nullptr,
+                       : watch_step->compute(qm.data(), vm.data(), desired.data(), extra,
                                              watch_force.data(), watch_qdd.data());
       } catch (const std::exception&) {
         return LoopEvent::kCondition;

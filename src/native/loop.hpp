@@ -85,6 +85,7 @@ struct LoopSpec {
   bool delay = false;
   // tracker
   double kp = 100.0, kv = 22.0;
+  std::vector<double> extra;  ///< the step's extra input at every step (empty: none)
   std::vector<ReferenceSpec> references;
   std::vector<TrackSpec> tasks;
   std::vector<MonitorSpec> monitors;
