@@ -14,6 +14,7 @@ from functools import partial
 from types import MappingProxyType
 
 from ffct.controllers.base import Controller, ControlResult, Limits, Posture, TaskState
+from ffct.controllers.batch import ControlBatch
 from ffct.controllers.body_motion import BODY_MOTIONS, DEFAULT_BODY_MOTION, BodyMotion
 from ffct.controllers.cooperative import (
     COOPERATIVE_CONTROLLERS,
@@ -85,6 +86,7 @@ __all__ = [
     "DEFAULT_BODY_MOTION",
     "ArmInertiaRatio",
     "BodyMotion",
+    "ControlBatch",
     "ControlResult",
     "Controller",
     "CooperativeFullOrderController",

@@ -43,6 +43,7 @@ class NativeBackend:
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
         state["_step"] = None  # rebuilt where the controller is unpickled
+        state.pop("_thread_steps", None)  # compute_many's copies of the step
         return state
 
     def __setstate__(self, state: dict) -> None:

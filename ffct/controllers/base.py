@@ -42,6 +42,7 @@ import numpy as np
 import pinocchio as pin
 
 from ffct.controllers.backend import NativeBackend
+from ffct.controllers.batch import ControlBatch, compute_many
 from ffct.controllers.options import Limits, Posture, limit_bounds
 from ffct.controllers.units import (
     characteristic_length,
@@ -345,6 +346,21 @@ class Controller(NativeBackend):
             lines = str(exc).strip().splitlines() or [type(exc).__name__]
             raise ConfigurationError("inputs", lines[0]) from None
         return self._finish(force, qdd, eq)
+
+    def compute_many(self, q: np.ndarray, v: np.ndarray, desired_accel: np.ndarray, *,
+                     threads: int = 1, **inputs: np.ndarray | None) -> ControlBatch:
+        """:meth:`compute` at N states, each argument stacked (one row per state).
+
+        ``q`` (N, nq), ``v`` (N, nv), ``desired_accel`` (N, task_dim), each input (N,
+        its size). On the compiled step the loop over the states runs in C++ (the GIL released,
+        optionally on ``threads`` threads) with the one-by-one calls' numbers
+        (:mod:`ffct.controllers.batch`).
+
+        Raises:
+            ConfigurationError: Arrays of the wrong shapes, ``threads`` < 1.
+            FfctError: What :meth:`compute` raises at the first state it refuses.
+        """
+        return compute_many(self, q, v, desired_accel, threads=threads, **inputs)
 
     def _finish_native(self, out: tuple) -> ControlResult:
         """The result from the compiled step's ``(force, qdd, cond, ratio)``."""

@@ -186,9 +186,11 @@ class CompiledRun:
     Args:
         sim: The simulator (its plant, tracker, monitors, imperfections, checks).
         settings: The run's timing.
+        step: The compiled step the loop calls (default the controller's own; a copy
+            for a run on another thread, :func:`ffct.simulation.batch.simulate_many`).
     """
 
-    def __init__(self, sim: Any, settings: Any) -> None:
+    def __init__(self, sim: Any, settings: Any, step: Any = None) -> None:
         from ffct.simulation.watch import BODY_RATE_LIMIT
 
         ext = _ext()
@@ -282,7 +284,7 @@ class CompiledRun:
             spec.energy = True
         self.spec = spec
         self._kind, self._plant = kind, plant
-        self._step_object = ctrl._step.__self__
+        self._step_object = ctrl._step.__self__ if step is None else step
         self._loop: Any = None
         self._watch_step: Any = None
 

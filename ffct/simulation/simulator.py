@@ -32,6 +32,7 @@ import time
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -142,6 +143,25 @@ class Monitor:
     frame: str
     reference: Reference | None = None
     axes: tuple[int, ...] = (0, 1, 2)
+
+
+@dataclass
+class _Run:
+    """One run's state: at its start, or where the compiled loop handed it over."""
+
+    settings: SimulationSettings
+    q: np.ndarray
+    v: np.ndarray
+    guard: RunWatch
+    watch: DivergenceWatch | None
+    disturbance: JointDisturbance
+    info: dict[str, object]
+    rows: dict[str, list]
+    wall0: float
+    n_ctrl: int
+    k: int = 0
+    work: float = 0.0
+    pending: ControlResult | None = None
 
 
 def _gains_of(control: ControlLaw) -> TaskSpacePD | None:
@@ -292,8 +312,43 @@ class Simulator:
             SaturationWarning: An actuator saturated in more than
                 ``saturation_warning`` of the control samples.
         """
+        run = self._begin(q0, v0, settings, meta, observer)
+        bar = None
+        if progress is True:
+            from tqdm import tqdm
+
+            bar = tqdm(total=run.n_ctrl, unit="ctrl",
+                       desc=str((meta or {}).get("label", "simulate")),
+                       leave=False, mininterval=0.5, disable=None)  # None: only on a tty
+        try:
+            if run.info["loop"] == "compiled":
+                from ffct.simulation import compiled
+
+                engine = compiled.build(self, run.settings)
+                started = engine.start(run.q, run.v, run.guard)
+                step = compiled.chunks(run.n_ctrl, progress)
+                event, done = 0, 0
+                while done <= run.n_ctrl and event == 0:
+                    event = started[0].advance(done + step)
+                    if started[0].next > done:  # steps completed (as the Python loop reports)
+                        done = started[0].next
+                        if bar is not None:
+                            bar.update(min(done, run.n_ctrl) - bar.n)
+                        elif callable(progress):
+                            progress((min(done, run.n_ctrl) - 1) / run.settings.control_rate)
+                log = self._compiled_end(run, engine, started, event)
+                if log is not None:
+                    return log
+            return self._python_loop(run, progress, bar, observer)
+        finally:
+            if bar is not None:
+                bar.close()
+
+    def _begin(self, q0: np.ndarray, v0: np.ndarray, settings: SimulationSettings | None,
+               meta: dict[str, object] | None, observer: object = None) -> _Run:
+        """A run's checks, warnings and state at its start (:meth:`run`)."""
         settings = settings or SimulationSettings()
-        robot, plant, imp = self.robot, self.plant, self.imperfections
+        robot, imp = self.robot, self.imperfections
         q = robot.check_q(q0, "q0").copy()
         v = robot.check_v(v0, "v0").copy()
         radius, gains = self.sampled_loop_radius(settings), self.gains
@@ -303,127 +358,114 @@ class Simulator:
                 f"{settings.control_rate:g} Hz{' with a one-sample delay' if imp.delay else ''}"
                 f" make the sampled loop unstable even on an exact model (spectral radius "
                 f"{radius:.3g} >= 1 per control period); raise the control rate or lower "
-                "the gains", SampledLoopWarning, stacklevel=2)
+                "the gains", SampledLoopWarning, stacklevel=3)
+        loop, note = self._loop_choice(observer)
+        info = {"settings": settings, "plant": getattr(self.plant, "name", "pinocchio"),
+                "imperfections": imp.describe(),
+                "divergence": self.divergence, "sampled_loop_radius": radius,
+                "loop": loop, "loop_note": note, **(meta or {})}
+        return _Run(settings, q, v, RunWatch(robot, self.control, self.on_singular, radius),
+                    self._watch(settings), JointDisturbance(robot, imp, q, self.passive), info,
+                    {k: [] for k in _LOG_FIELDS}, time.perf_counter(),
+                    int(round(settings.duration * settings.control_rate)))
+
+    def _compiled_end(self, run: _Run, engine: Any, started: tuple, event: int
+                      ) -> SimulationLog | None:
+        """The log of a compiled run, or None when it was handed over (``run`` then set)."""
+        from ffct.simulation import compiled
+
+        loop, logs, drawn = started
+        if event == 0:
+            log = SimulationLog(labels=tuple(m.label for m in self.monitors),
+                                meta={**run.info, "wall_time": time.perf_counter() - run.wall0},
+                                **{f: logs[f] for f in _LOG_FIELDS})
+            self._warn_saturation(log)
+            return log
+        handover = engine.handover(loop, logs, drawn, event, run.guard,
+                                   lambda: self._watch(run.settings))
+        run.k, run.q, run.v, run.work = handover.k, handover.q, handover.v, handover.work
+        run.pending, run.rows, run.watch = handover.pending, handover.rows, handover.watch
+        run.info["loop_note"] = (f"handed to the Python loop at t = "
+                                 f"{run.k / run.settings.control_rate:.4g} s "
+                                 f"({compiled.EVENTS.get(event, 'an event')})")
+        return None
+
+    def _python_loop(self, run: _Run, progress: bool | Callable[[float], None], bar: Any,
+                     observer: Callable[[float, np.ndarray, np.ndarray], None] | None
+                     ) -> SimulationLog:
+        """The reference loop, from control step ``run.k`` on (0, or a handed-over run's)."""
+        settings, robot, plant, imp = run.settings, self.robot, self.plant, self.imperfections
         integrator = INTEGRATORS[settings.integrator](robot.model, robot.body_nv)
         advance = getattr(plant, "advance", None)  # a plant that integrates itself
-        disturbance = JointDisturbance(robot, imp, q, self.passive)
-        watch = self._watch(settings)
-        guard = RunWatch(robot, self.control, self.on_singular, radius)
-        n_ctrl = int(round(settings.duration * settings.control_rate))
+        disturbance, watch, guard, info = run.disturbance, run.watch, run.guard, run.info
+        rows, wall0, n_ctrl = run.rows, run.wall0, run.n_ctrl
         dt, sub = settings.physics_dt, settings.substeps
         nb = robot.body_nv
         limit = imp.torque_limit
         data = robot.model.createData()
-        rows: dict[str, list[np.ndarray]] = {k: [] for k in _LOG_FIELDS}
-        bar = None
-        if progress is True:
-            from tqdm import tqdm
+        q, v, work, pending = run.q, run.v, run.work, run.pending
+        for k in range(run.k, n_ctrl + 1):
+            t = k / settings.control_rate
+            q_m, v_m = self.sensor.measure(q, v)
+            try:
+                result = self.control(t, q_m, v_m)
+            except SingularConfigurationError as exc:
+                if k == 0:
+                    raise  # singular at the start: the start is to blame
+                raise guard.explain(self._diverged(
+                    t, "condition number", exc.condition_number, "exceeds the "
+                    "controller's limit", rows, info, wall0), v) from None
+            try:
+                guard.check(t, q_m, v_m, v)
+            except SimulationDivergedError as exc:
+                exc.log = self._make_log(rows, {**info, "diverged": str(exc)}, wall0)
+                raise
+            applied = result
+            if imp.delay:
+                applied, pending = (pending if pending is not None else result), result
+            commanded = applied.tau
+            tau = commanded.copy()
+            if limit is not None:
+                np.clip(tau, -limit, limit, out=tau)
+            wrench = self.body_wrench(t, applied) if self.body_wrench else None
+            errors = self._log(rows, t, q, v, tau, commanded, work, data)
+            if watch is not None:
+                found = watch.update(t, errors, rows["energy"][-1] + disturbance.potential(q),
+                                     work)
+                if found is not None:
+                    raise guard.explain(self._diverged(found.time, found.quantity,
+                                                       found.value, found.reason, rows,
+                                                       info, wall0), v)
+            if observer is not None:
+                observer(t, q, v)
+            if k == n_ctrl:
+                break
 
-            bar = tqdm(total=n_ctrl, unit="ctrl", desc=str((meta or {}).get("label", "simulate")),
-                       leave=False, mininterval=0.5, disable=None)  # None: only on a tty
-        loop, note = self._loop_choice(observer)
-        info = {"settings": settings, "plant": getattr(plant, "name", "pinocchio"),
-                "imperfections": imp.describe(),
-                "divergence": self.divergence, "sampled_loop_radius": radius,
-                "loop": loop, "loop_note": note, **(meta or {})}
-        pending: ControlResult | None = None
-        work = 0.0
-        start_k = 0
-        wall0 = time.perf_counter()
-        try:
-            if loop == "compiled":
-                from ffct.simulation import compiled
+            def dynamics(qs: np.ndarray, vs: np.ndarray, tau: np.ndarray = tau,
+                         wrench: np.ndarray | None = wrench) -> np.ndarray:
+                if disturbance.active:
+                    return plant.forward_dynamics(qs, vs, tau + disturbance.torque(qs, vs),
+                                                  wrench)
+                return plant.forward_dynamics(qs, vs, tau, wrench)
 
-                run = compiled.build(self, settings)
-                engine, logs, drawn = run.start(q, v, guard)
-                step = compiled.chunks(n_ctrl, progress)
-                event, done = 0, 0
-                while done <= n_ctrl and event == 0:
-                    event = engine.advance(done + step)
-                    if engine.next > done:  # steps completed (as the Python loop reports)
-                        done = engine.next
-                        if bar is not None:
-                            bar.update(min(done, n_ctrl) - bar.n)
-                        elif callable(progress):
-                            progress((min(done, n_ctrl) - 1) / settings.control_rate)
-                if event == 0:
-                    log = SimulationLog(labels=tuple(m.label for m in self.monitors),
-                                        meta={**info, "wall_time": time.perf_counter() - wall0},
-                                        **{f: logs[f] for f in _LOG_FIELDS})
-                    self._warn_saturation(log)
-                    return log
-                handover = run.handover(engine, logs, drawn, event, guard,
-                                        lambda: self._watch(settings))
-                start_k, q, v, work = handover.k, handover.q, handover.v, handover.work
-                pending, rows, watch = handover.pending, handover.rows, handover.watch
-                info["loop_note"] = (f"handed to the Python loop at t = "
-                                     f"{start_k / settings.control_rate:.4g} s "
-                                     f"({compiled.EVENTS.get(event, 'an event')})")
-            for k in range(start_k, n_ctrl + 1):
-                t = k / settings.control_rate
-                q_m, v_m = self.sensor.measure(q, v)
-                try:
-                    result = self.control(t, q_m, v_m)
-                except SingularConfigurationError as exc:
-                    if k == 0:
-                        raise  # singular at the start: the start is to blame
-                    raise guard.explain(self._diverged(
-                        t, "condition number", exc.condition_number, "exceeds the "
-                        "controller's limit", rows, info, wall0), v) from None
-                try:
-                    guard.check(t, q_m, v_m, v)
-                except SimulationDivergedError as exc:
-                    exc.log = self._make_log(rows, {**info, "diverged": str(exc)}, wall0)
-                    raise
-                applied = result
-                if imp.delay:
-                    applied, pending = (pending if pending is not None else result), result
-                commanded = applied.tau
-                tau = commanded.copy()
-                if limit is not None:
-                    np.clip(tau, -limit, limit, out=tau)
-                wrench = self.body_wrench(t, applied) if self.body_wrench else None
-                errors = self._log(rows, t, q, v, tau, commanded, work, data)
-                if watch is not None:
-                    found = watch.update(t, errors, rows["energy"][-1] + disturbance.potential(q),
-                                         work)
-                    if found is not None:
-                        raise guard.explain(self._diverged(found.time, found.quantity,
-                                                           found.value, found.reason, rows,
-                                                           info, wall0), v)
-                if observer is not None:
-                    observer(t, q, v)
-                if k == n_ctrl:
-                    break
-
-                def dynamics(qs: np.ndarray, vs: np.ndarray, tau: np.ndarray = tau,
-                             wrench: np.ndarray | None = wrench) -> np.ndarray:
-                    if disturbance.active:
-                        return plant.forward_dynamics(qs, vs, tau + disturbance.torque(qs, vs),
-                                                      wrench)
-                    return plant.forward_dynamics(qs, vs, tau, wrench)
-
-                q_start = q
-                if advance is not None:
-                    q, v = advance(q, v, tau, wrench, dt, sub,
-                                   disturbance.torque if disturbance.active else None)
-                else:
-                    for _ in range(sub):
-                        q, v = integrator.step(dynamics, q, v, dt)
-                if not (np.all(np.isfinite(v)) and np.all(np.isfinite(q))):
-                    raise guard.explain(self._diverged(
-                        (k + 1) / settings.control_rate, "state", math.nan, "is not finite "
-                        "(the velocity or configuration overflowed)", rows, info, wall0),
-                        rows["v"][-1] if rows["v"] else None)
-                # the torque is held over the period: its work is exactly tau . (joint travel)
-                work += float(tau @ pin.difference(robot.model, q_start, q)[nb:])
-                if bar is not None:
-                    bar.update(1)
-                elif callable(progress):
-                    progress(t)
-        finally:
+            q_start = q
+            if advance is not None:
+                q, v = advance(q, v, tau, wrench, dt, sub,
+                               disturbance.torque if disturbance.active else None)
+            else:
+                for _ in range(sub):
+                    q, v = integrator.step(dynamics, q, v, dt)
+            if not (np.all(np.isfinite(v)) and np.all(np.isfinite(q))):
+                raise guard.explain(self._diverged(
+                    (k + 1) / settings.control_rate, "state", math.nan, "is not finite "
+                    "(the velocity or configuration overflowed)", rows, info, wall0),
+                    rows["v"][-1] if rows["v"] else None)
+            # the torque is held over the period: its work is exactly tau . (joint travel)
+            work += float(tau @ pin.difference(robot.model, q_start, q)[nb:])
             if bar is not None:
-                bar.close()
+                bar.update(1)
+            elif callable(progress):
+                progress(t)
         if guard.damped:
             info["damped"] = guard.damped
         log = self._make_log(rows, info, wall0)
