@@ -15,7 +15,10 @@ item order. Three implementations share the one method :meth:`Executor.map`:
 executor, so analysis functions take one ``executor=`` argument.
 
 Work functions must be importable module-level functions (processes and Dask
-workers import them by name), and items and results must pickle.
+workers import them by name), and items and results must pickle. What every item needs
+(a robot a user built) goes in ``map(..., shared=x)``: ``fn(item, x)`` is called, and ``x``
+is sent to each worker once (a process pool's initializer, Dask's ``client.scatter``
+with ``broadcast=True``) instead of with every item.
 """
 
 from __future__ import annotations
@@ -57,14 +60,15 @@ class Executor(ABC):
         """Number of items that can run at once."""
 
     @abstractmethod
-    def map(self, fn: Callable[[ItemT], ResultT], items: Sequence[ItemT],
-            progress: Progress | None = None) -> list[ResultT]:
-        """``[fn(item) for item in items]``, possibly in parallel.
+    def map(self, fn: Callable[..., ResultT], items: Sequence[ItemT],
+            progress: Progress | None = None, *, shared: object = None) -> list[ResultT]:
+        """``[fn(item) for item in items]`` (``fn(item, shared)`` with ``shared``), in parallel.
 
         Args:
             fn: A module-level function (picklable by reference).
             items: Picklable work items.
             progress: Called with ``(done, total)`` as items complete.
+            shared: What every item needs, sent to each worker once (None: nothing).
         """
 
     def __repr__(self) -> str:
@@ -81,12 +85,12 @@ class SerialExecutor(Executor):
         """One."""
         return 1
 
-    def map(self, fn: Callable[[ItemT], ResultT], items: Sequence[ItemT],
-            progress: Progress | None = None) -> list[ResultT]:
+    def map(self, fn: Callable[..., ResultT], items: Sequence[ItemT],
+            progress: Progress | None = None, *, shared: object = None) -> list[ResultT]:
         """Apply ``fn`` to each item in turn."""
         out = []
         for i, item in enumerate(items):
-            out.append(fn(item))
+            out.append(fn(item) if shared is None else fn(item, shared))
             if progress is not None:
                 progress(i + 1, len(items))
         return out
@@ -123,10 +127,14 @@ class FuturesExecutor(Executor):
         """The pool's number of workers."""
         return self._workers
 
-    def map(self, fn: Callable[[ItemT], ResultT], items: Sequence[ItemT],
-            progress: Progress | None = None) -> list[ResultT]:
-        """Submit every item to the pool; results in item order."""
-        futures = [self.pool.submit(fn, item) for item in items]
+    def map(self, fn: Callable[..., ResultT], items: Sequence[ItemT],
+            progress: Progress | None = None, *, shared: object = None) -> list[ResultT]:
+        """Submit every item to the pool; results in item order.
+
+        ``shared`` goes with each item (the pool is the caller's: no initializer).
+        """
+        args = () if shared is None else (shared,)
+        futures = [self.pool.submit(fn, item, *args) for item in items]
         return _collect(futures, cf.as_completed, lambda f: f.result(), progress)
 
 
@@ -153,13 +161,33 @@ class ProcessExecutor(Executor):
         """The number of processes."""
         return self.jobs
 
-    def map(self, fn: Callable[[ItemT], ResultT], items: Sequence[ItemT],
-            progress: Progress | None = None) -> list[ResultT]:
-        """Run the items on a fresh pool of ``min(jobs, len(items))`` processes."""
+    def map(self, fn: Callable[..., ResultT], items: Sequence[ItemT],
+            progress: Progress | None = None, *, shared: object = None) -> list[ResultT]:
+        """Run the items on a fresh pool of ``min(jobs, len(items))`` processes.
+
+        ``shared`` reaches each process once, through the pool's initializer.
+        """
         if len(items) <= 1 or self.jobs == 1:
-            return SerialExecutor().map(fn, items, progress)
-        with cf.ProcessPoolExecutor(max_workers=min(self.jobs, len(items))) as pool:
-            return FuturesExecutor(pool, self.jobs).map(fn, items, progress)
+            return SerialExecutor().map(fn, items, progress, shared=shared)
+        init = {} if shared is None else {"initializer": _install, "initargs": (shared,)}
+        with cf.ProcessPoolExecutor(max_workers=min(self.jobs, len(items)), **init) as pool:
+            if shared is None:
+                return FuturesExecutor(pool, self.jobs).map(fn, items, progress)
+            return FuturesExecutor(pool, self.jobs).map(_with_installed, [(fn, i) for i in items],
+                                                        progress)
+
+
+#: What a process pool's initializer installed (:meth:`ProcessExecutor.map`'s ``shared``).
+_INSTALLED: list[object] = []
+
+
+def _install(shared: object) -> None:
+    _INSTALLED[:] = [shared]
+
+
+def _with_installed(call: tuple[Callable[..., Any], Any]) -> Any:
+    fn, item = call
+    return fn(item, _INSTALLED[0])
 
 
 class DaskExecutor(Executor):
@@ -187,12 +215,20 @@ class DaskExecutor(Executor):
         info = self.client.scheduler_info()
         return max(1, sum(int(w.get("nthreads", 1)) for w in info.get("workers", {}).values()))
 
-    def map(self, fn: Callable[[ItemT], ResultT], items: Sequence[ItemT],
-            progress: Progress | None = None) -> list[ResultT]:
-        """Submit one task per item (``pure=False``: every item runs), gather in order."""
+    def map(self, fn: Callable[..., ResultT], items: Sequence[ItemT],
+            progress: Progress | None = None, *, shared: object = None) -> list[ResultT]:
+        """Submit one task per item (``pure=False``: every item runs), gather in order.
+
+        ``shared`` is scattered once to every worker (``client.scatter(shared,
+        broadcast=True)``) and each task gets the worker's copy.
+        """
         from distributed import as_completed
 
-        futures = self.client.map(fn, list(items), pure=False)
+        if shared is None:
+            futures = self.client.map(fn, list(items), pure=False)
+        else:
+            data = self.client.scatter(shared, broadcast=True, hash=False)
+            futures = self.client.map(fn, list(items), [data] * len(items), pure=False)
         return _collect(futures, as_completed, lambda f: f.result(), progress)
 
 

@@ -80,3 +80,26 @@ def test_bad_arguments():
         closed_loop_monte_carlo(samples=0)
     with pytest.raises(AnalysisError, match="unknown column 'x'; columns are: error_full"):
         closed_loop_monte_carlo("planar-two-arm", 1, duration=0.5).column("x")
+
+
+def test_a_local_dask_cluster_gives_the_serial_table_bit_for_bit(small):
+    """Two worker processes, the robot loaded by name there, then a robot object scattered."""
+    distributed = pytest.importorskip("distributed")
+    robot = load("planar-two-arm")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        by_name = closed_loop_monte_carlo("planar-two-arm", 3, seed=5, duration=2.5,
+                                          chunk_size=1, executor=client)
+        shipped = closed_loop_monte_carlo(robot, 3, seed=5, duration=2.5, chunk_size=2,
+                                          executor=client)
+    np.testing.assert_array_equal(by_name.table, small.table)
+    np.testing.assert_array_equal(shipped.table, small.table)
+    assert shipped.robot == "planar-two-arm"
+
+
+def test_a_robot_object_reaches_each_process_once(small):
+    robot = load("planar-two-arm")
+    again = closed_loop_monte_carlo(robot, 3, seed=5, duration=2.5, chunk_size=1,
+                                    executor=ProcessExecutor(2))
+    np.testing.assert_array_equal(again.table, small.table)

@@ -26,12 +26,13 @@ Samples are drawn up front from one seed and run in chunks on any
 from __future__ import annotations
 
 import csv
+import threading
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
-from ffct.analysis.experiments import named_controller, run_endpoint, trajectory_deviation
+from ffct.analysis.experiments import EndpointExperiment, named_controller, trajectory_deviation
 from ffct.catalog import load
 from ffct.errors import AnalysisError, InvalidMassError
 from ffct.executor import Progress, as_executor
@@ -99,17 +100,40 @@ class _Chunk:
     seeds: tuple[int, ...]
 
 
-def _run_chunk(item: _Chunk) -> np.ndarray:
-    """(p, 5): the :data:`COLUMNS` of each sample of a chunk [m]."""
-    robot = load(item.robot)
+#: Each worker thread's experiment and exact-model controllers, by robot name: built once,
+#: reused by every chunk the thread runs (a controller is not shared between threads).
+_WORKER = threading.local()
+
+
+def _experiment(robot: str | Robot) -> tuple[EndpointExperiment, object, object]:
+    """The endpoint experiment on ``robot`` and its exact full and simplified controllers."""
+    cache = getattr(_WORKER, "cache", None)
+    if cache is None:
+        cache = _WORKER.cache = {}
+    key = robot if isinstance(robot, str) else id(robot)
+    if key not in cache or cache[key][0] is not robot and not isinstance(robot, str):
+        experiment = EndpointExperiment(load(robot) if isinstance(robot, str) else robot)
+        cache[key] = (robot, experiment, experiment.controller(named_controller("full")),
+                      experiment.controller(named_controller("simplified")))
+    return cache[key][1:]
+
+
+def _run_chunk(item: _Chunk, robot: Robot | None = None) -> np.ndarray:
+    """(p, 5): the :data:`COLUMNS` of each sample of a chunk [m].
+
+    ``robot`` is the study's robot when it is not a catalog name (sent to each worker
+    once); otherwise the worker loads ``item.robot`` by name.
+    """
+    experiment, full, simplified = _experiment(item.robot if robot is None else robot)
+    truth = experiment.truth
     out = np.empty((len(item.indices), len(COLUMNS)))
-    full, simplified = named_controller("full"), named_controller("simplified")
     for k, seed in enumerate(item.seeds):
         imp = replace(item.noise, seed=int(seed))
-        model = perturbed_links(robot, item.mass[k], item.inertia[k])
-        a = run_endpoint(robot, full, duration=item.duration, imperfections=imp)
-        b = run_endpoint(robot, simplified, duration=item.duration, imperfections=imp)
-        c = run_endpoint(robot, full, model=model, duration=item.duration, imperfections=imp)
+        model = perturbed_links(truth, item.mass[k], item.inertia[k])
+        perturbed = experiment.controller(named_controller("full"), model)
+        a = experiment.run(full, duration=item.duration, imperfections=imp)
+        b = experiment.run(simplified, duration=item.duration, imperfections=imp)
+        c = experiment.run(perturbed, duration=item.duration, imperfections=imp)
         out[k] = (a.max_error(), b.max_error(), c.max_error(), trajectory_deviation(b, a),
                   trajectory_deviation(c, a))
     return out
@@ -120,7 +144,7 @@ class ClosedLoopMonteCarlo:
     """The closed-loop Monte Carlo's samples and results (see the module docstring).
 
     Attributes:
-        robot: Catalog name of the robot.
+        robot: Catalog name of the robot (or the name of the robot given).
         mass_factors: Per-link model mass factors, (n, links).
         inertia_factors: Per-link model inertia factors, (n, links).
         seeds: Sensing-noise seed of each sample, (n,).
@@ -174,7 +198,7 @@ class ClosedLoopMonteCarlo:
         return path
 
 
-def closed_loop_monte_carlo(robot: str = "planar-two-arm", samples: int = 1000, *,
+def closed_loop_monte_carlo(robot: str | Robot = "planar-two-arm", samples: int = 1000, *,
                             sigma: float = 0.01, seed: int = 0, duration: float = 5.0,
                             noise: Imperfections = NOISE, executor: object = None,
                             progress: Progress | None = None,
@@ -182,7 +206,9 @@ def closed_loop_monte_carlo(robot: str = "planar-two-arm", samples: int = 1000, 
     """Run the closed-loop Monte Carlo (three endpoint runs per sample).
 
     Args:
-        robot: A catalog robot name (workers load it by name).
+        robot: A catalog robot name (workers load it by name), or a
+            :class:`~ffct.robot.Robot` (sent to each worker once: ``client.scatter`` on
+            a Dask cluster, a process pool's initializer).
         samples: Number of samples.
         sigma: Relative standard deviation of each link's mass and inertia factor.
         seed: Seed of the draw (factors and noise seeds).
@@ -198,12 +224,15 @@ def closed_loop_monte_carlo(robot: str = "planar-two-arm", samples: int = 1000, 
     if samples < 1 or chunk_size < 1 or not 0 <= sigma <= 0.2:
         raise AnalysisError(f"need samples >= 1, chunk_size >= 1 and 0 <= sigma <= 0.2, got "
                             f"{samples}, {chunk_size}, {sigma}")
-    n_links = load(robot).model.njoints - 1
+    named = isinstance(robot, str)
+    n_links = (load(robot) if named else robot).model.njoints - 1
     mass, inertia, seeds = draw_link_factors(n_links, samples, sigma, seed)
-    items = [_Chunk(robot, float(duration), noise, tuple(range(i, min(i + chunk_size, samples))),
+    name = robot if named else robot.name
+    items = [_Chunk(name, float(duration), noise, tuple(range(i, min(i + chunk_size, samples))),
                     mass[i:i + chunk_size], inertia[i:i + chunk_size],
                     tuple(int(s) for s in seeds[i:i + chunk_size]))
              for i in range(0, samples, chunk_size)]
-    parts = as_executor(executor).map(_run_chunk, items, progress)
-    return ClosedLoopMonteCarlo(robot, mass, inertia, seeds, np.concatenate(parts), float(sigma),
+    parts = as_executor(executor).map(_run_chunk, items, progress,
+                                      shared=None if named else robot)
+    return ClosedLoopMonteCarlo(name, mass, inertia, seeds, np.concatenate(parts), float(sigma),
                                 int(seed), float(duration), noise)

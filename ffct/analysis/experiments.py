@@ -18,6 +18,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -38,8 +39,8 @@ from ffct.simulation.simulator import (
 )
 from ffct.tasks import EndpointTask
 
-__all__ = ["ControllerFactory", "EndpointRun", "named_controller", "run_endpoint",
-           "trajectory_deviation"]
+__all__ = ["ControllerFactory", "EndpointExperiment", "EndpointRun", "named_controller",
+           "run_endpoint", "trajectory_deviation"]
 
 #: ``factory(model_robot, tasks) -> controller`` (see the module docstring).
 ControllerFactory = Callable[[Robot, list[EndpointTask]], object]
@@ -66,19 +67,26 @@ class named_controller:  # noqa: N801 - used like a function: named_controller("
         return make_controller(self.name, robot, tasks, **dict(self.options))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class EndpointRun:
     """One closed-loop run of the endpoint experiment.
 
     Attributes:
         log: What the simulator recorded.
-        metrics: Its summary (after the scenario's settling time).
+        settle: Start of the evaluation window [s] (the scenario's settling time).
         label: Free text (controller and model).
+        wall_time: Wall time of the run [s].
     """
 
     log: SimulationLog
-    metrics: Metrics
+    settle: float
     label: str
+    wall_time: float = 0.0
+
+    @cached_property
+    def metrics(self) -> Metrics:
+        """The run's summary after :attr:`settle` (computed on first use)."""
+        return compute_metrics(self.log, self.settle, self.wall_time)
 
     @property
     def moving_label(self) -> str:
@@ -87,12 +95,65 @@ class EndpointRun:
 
     def error(self) -> np.ndarray:
         """Position error of the circling endpoint after settling [m], (N, 3)."""
-        window = self.log.t >= self.metrics.settle - 1e-12
+        window = self.log.t >= self.settle - 1e-12
         return self.log.position_error[window, -1]
 
     def max_error(self) -> float:
         """Largest position error of the circling endpoint on any axis after settling [m]."""
         return float(np.abs(self.error()).max())
+
+
+class EndpointExperiment:
+    """The endpoint experiment (Figs. 5-7) on one robot, built once for many runs.
+
+    The scenario's plant, references, monitors and start state
+    (:func:`~ffct.simulation.scenarios.run_scenario`'s), and the robot's endpoint tasks;
+    each :meth:`run` closes the loop around a given controller. A study builds one per
+    worker and runs all its samples on it (:mod:`ffct.analysis.closed_loop_mc`).
+
+    Args:
+        robot: The true robot (catalog name or :class:`Robot`).
+        circle_scale: Factor on the circle's radius (same start point, centre and
+            plane direction; for arms of another reach).
+
+    Raises:
+        ConfigurationError: As :meth:`ffct.simulation.scenarios.Scenario.run`.
+    """
+
+    def __init__(self, robot: str | Robot, circle_scale: float = 1.0) -> None:
+        self.truth = load_robot(robot)
+        self.setup = scenario("endpoint").build(self.truth, "full", Imperfections(), paper_pd())
+        self.tasks = endpoint_tasks(self.truth)
+        references, monitors = list(self.setup.tracker.references), list(self.setup.monitors)
+        if circle_scale != 1.0:
+            references[-1] = _scaled_circle(references[-1], circle_scale)  # type: ignore[arg-type]
+            monitors[-1] = Monitor(monitors[-1].label, monitors[-1].frame, references[-1])
+        self.references, self.monitors = references, monitors
+
+    def controller(self, factory: ControllerFactory, model: Robot | None = None) -> object:
+        """``factory`` built on ``model`` (default the true robot) with the endpoint tasks."""
+        return factory(model if model is not None else self.truth, self.tasks)
+
+    def run(self, controller: object, *, duration: float = 10.0,
+            imperfections: Imperfections | None = None, inputs: StepInputs | None = None,
+            body_wrench: BodyWrench | None = None, label: str = "") -> EndpointRun:
+        """One closed-loop run around ``controller`` (see :func:`run_endpoint`)."""
+        setup = self.setup
+        imp = imperfections or Imperfections()
+        tracker = Tracker(controller, self.references, paper_pd())  # type: ignore[arg-type]
+        if inputs is None:
+            control = tracker.step
+        else:
+            def control(t: float, q: np.ndarray, v: np.ndarray) -> ControlResult:
+                return tracker.step(t, q, v, **inputs(t, q, v))
+        wrench = None if body_wrench is None else (lambda t, _result: body_wrench(t))
+        sim = Simulator(setup.plant, control, self.monitors, imp, body_wrench=wrench,
+                        passive=setup.passive)
+        start = time.perf_counter()
+        log = sim.run(setup.q0, setup.v0, paper_settings(duration),
+                      meta={"scenario": "endpoint", "robot": self.truth.name, "label": label})
+        return EndpointRun(log, min(setup.settle, duration / 2), label,
+                           time.perf_counter() - start)
 
 
 def run_endpoint(robot: str | Robot, factory: ControllerFactory, *,
@@ -119,28 +180,10 @@ def run_endpoint(robot: str | Robot, factory: ControllerFactory, *,
     Raises:
         ConfigurationError: As :meth:`ffct.simulation.scenarios.Scenario.run`.
     """
-    truth = load_robot(robot)
-    imp = imperfections or Imperfections()
-    setup = scenario("endpoint").build(truth, "full", Imperfections(seed=imp.seed), paper_pd())
-    controller = factory(model if model is not None else truth, endpoint_tasks(truth))
-    references, monitors = list(setup.tracker.references), list(setup.monitors)
-    if circle_scale != 1.0:
-        references[-1] = _scaled_circle(references[-1], circle_scale)  # type: ignore[arg-type]
-        monitors[-1] = Monitor(monitors[-1].label, monitors[-1].frame, references[-1])
-    tracker = Tracker(controller, references, paper_pd())  # type: ignore[arg-type]
-    if inputs is None:
-        control = tracker.step
-    else:
-        def control(t: float, q: np.ndarray, v: np.ndarray) -> ControlResult:
-            return tracker.step(t, q, v, **inputs(t, q, v))
-    wrench = None if body_wrench is None else (lambda t, _result: body_wrench(t))
-    sim = Simulator(setup.plant, control, monitors, imp, body_wrench=wrench,
-                    passive=setup.passive)
-    start = time.perf_counter()
-    log = sim.run(setup.q0, setup.v0, paper_settings(duration),
-                  meta={"scenario": "endpoint", "robot": truth.name, "label": label})
-    metrics = compute_metrics(log, min(setup.settle, duration / 2), time.perf_counter() - start)
-    return EndpointRun(log, metrics, label)
+    experiment = EndpointExperiment(robot, circle_scale)
+    return experiment.run(experiment.controller(factory, model), duration=duration,
+                          imperfections=imperfections, inputs=inputs, body_wrench=body_wrench,
+                          label=label)
 
 
 def _scaled_circle(circle: Circle, scale: float) -> Circle:
