@@ -63,7 +63,8 @@ print(numpy.get_include())
   # the solvers need Eigen only and the bindings nanobind and numpy only.
   nanobind_add_module(_native_ext NB_STATIC NOMINSIZE
     src/native/module.cpp src/native/step.cpp src/native/solve.cpp
-    src/native/hub.cpp src/native/wrenches.cpp src/native/loop.cpp src/native/batch.cpp)
+    src/native/hub.cpp src/native/wrenches.cpp src/native/loop.cpp src/native/batch.cpp
+    src/native/tree.cpp)
   target_include_directories(_native_ext PRIVATE src/native "${_numpy_include}")
   target_link_libraries(_native_ext PRIVATE pinocchio::pinocchio_default
                         Boost::python)

@@ -267,6 +267,7 @@ void bind_loop(nb::module_& m) {
       .def_rw("control_rate", &LoopSpec::control_rate)
       .def_rw("integrator", &LoopSpec::integrator)
       .def_rw("plant", &LoopSpec::plant)
+      .def_rw("tree", &LoopSpec::tree)
       .def_rw("body_nv", &LoopSpec::body_nv)
       .def_rw("body_joint", &LoopSpec::body_joint)
       .def_rw("zero_torque", &LoopSpec::zero_torque)
@@ -316,10 +317,27 @@ void bind_loop(nb::module_& m) {
            nb::arg("draws").none(), nb::arg("tables"), nb::arg("watch_condition"))
       .def("advance", &PyLoop::advance, nb::arg("until"))
       .def("state", &PyLoop::state)
+      .def("profile", [](PyLoop& l, bool on) { l.loop.profile(on); }, nb::arg("on"))
+      .def("timings", [](const PyLoop& l) { return l.loop.timings(); })
       .def_prop_ro("next", [](const PyLoop& l) { return l.loop.next(); })
       .def_prop_ro("watched", [](const PyLoop& l) { return l.watched; });
 
   m.def("run_groups", &run_groups, nb::arg("groups"), nb::arg("threads"));
+  m.def(
+      "tree_aba",
+      [](nb::handle model, ConstArray q, ConstArray v, ConstArray tau) -> nb::object {
+        std::vector<double> qdd(v.size());
+        if (!tree_aba(model.ptr(), q.data(), v.data(), tau.data(), qdd.data())) return nb::none();
+        return nb::cast(qdd);
+      },
+      nb::arg("model"), nb::arg("q"), nb::arg("v"), nb::arg("tau"));
+  m.def(
+      "time_forward_dynamics",
+      [](nb::handle model, ConstArray q, ConstArray v, ConstArray tau, long n, bool tree) {
+        return time_forward_dynamics(model.ptr(), q.data(), v.data(), tau.data(), n, tree);
+      },
+      nb::arg("model"), nb::arg("q"), nb::arg("v"), nb::arg("tau"), nb::arg("n"),
+      nb::arg("tree"));
   m.def("compute_many", &compute_many, nb::arg("steps"), nb::arg("q"), nb::arg("v"),
         nb::arg("desired"), nb::arg("extra").none(), nb::arg("force"), nb::arg("qdd"),
         nb::arg("cond"), nb::arg("ratio"), nb::arg("wrenches").none(),

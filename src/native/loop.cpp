@@ -43,11 +43,13 @@
 #include <pinocchio/spatial/explog.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
 #include "step.hpp"
+#include "tree.hpp"
 
 namespace ffct::native {
 
@@ -141,6 +143,59 @@ class Divergence {
   double e0_ = 0.0, peak_ = 0.0, spread_ = 0.0, gross_ = 0.0, work_ = 0.0;
 };
 
+/// The tree of a model for TreeDynamics, or nullptr when a joint is of another kind.
+std::unique_ptr<TreeDynamics> make_tree(const Model& model) {
+  using Kind = TreeJoint::Kind;
+  TreeModel tree;
+  tree.nq = model.nq;
+  tree.nv = model.nv;
+  Eigen::Map<Eigen::Matrix<double, 6, 1>>(tree.gravity) = model.gravity.toVector();
+  tree.joints.resize(static_cast<size_t>(model.njoints));
+  for (int i = 1; i < model.njoints; ++i) {
+    const auto& jm = model.joints[static_cast<size_t>(i)];
+    const std::string name = jm.shortname();
+    TreeJoint& j = tree.joints[static_cast<size_t>(i)];
+    const auto& variant = jm.toVariant();
+    if (name == "JointModelFreeFlyer") {
+      j.kind = Kind::kFreeFlyer;
+    } else if (name == "JointModelPlanar") {
+      j.kind = Kind::kPlanar;
+    } else if (name == "JointModelRX" || name == "JointModelRY" || name == "JointModelRZ") {
+      j.kind = Kind::kRevolute;
+      j.axis = Vec3::Unit(name.back() - 'X');
+    } else if (name == "JointModelRUBX" || name == "JointModelRUBY" || name == "JointModelRUBZ") {
+      j.kind = Kind::kRevoluteUnbounded;
+      j.axis = Vec3::Unit(name.back() - 'X');
+    } else if (name == "JointModelPX" || name == "JointModelPY" || name == "JointModelPZ") {
+      j.kind = Kind::kPrismatic;
+      j.axis = Vec3::Unit(name.back() - 'X');
+    } else if (name == "JointModelRevoluteUnaligned") {
+      j.kind = Kind::kRevolute;
+      j.axis = boost::get<pinocchio::JointModelRevoluteUnaligned>(variant).axis;
+    } else if (name == "JointModelRevoluteUnboundedUnaligned") {
+      j.kind = Kind::kRevoluteUnbounded;
+      j.axis = boost::get<pinocchio::JointModelRevoluteUnboundedUnaligned>(variant).axis;
+    } else if (name == "JointModelPrismaticUnaligned") {
+      j.kind = Kind::kPrismatic;
+      j.axis = boost::get<pinocchio::JointModelPrismaticUnaligned>(variant).axis;
+    } else {
+      return nullptr;
+    }
+    j.parent = static_cast<int>(model.parents[static_cast<size_t>(i)]);
+    j.idx_q = jm.idx_q();
+    j.idx_v = jm.idx_v();
+    const auto& placement = model.jointPlacements[static_cast<size_t>(i)];
+    j.rotation = placement.rotation();
+    j.translation = placement.translation();
+    const auto& inertia = model.inertias[static_cast<size_t>(i)];
+    j.mass = inertia.mass();
+    j.com = inertia.lever();
+    j.inertia = inertia.inertia().matrix();
+    for (int r = 0; r < j.nv(); ++r) j.armature[r] = model.armature[j.idx_v + r];
+  }
+  return std::make_unique<TreeDynamics>(std::move(tree));
+}
+
 }  // namespace
 
 struct Loop::Impl {
@@ -151,6 +206,7 @@ struct Loop::Impl {
   Step* watch_step;
   Index nq, nv, nb, nj, m;
   bool closed = false, cooperative = false;
+  std::unique_ptr<TreeDynamics> tree;  // the fast forward dynamics, when it knows the joints
   ConstraintModels constraints;
   ConstraintDatas constraint_datas;
   pinocchio::ProximalSettings prox;
@@ -161,6 +217,14 @@ struct Loop::Impl {
   long k = 0;
   Vector q, v, q0, q_start, v_start, work_state;
   double work = 0.0, watch_condition = -1.0;
+  // seconds spent in each part when profiling (Loop::profile): control steps (with the
+  // log), their log alone, the physics periods, the forward dynamics calls alone
+  bool profiling = false;
+  double timers[4] = {0.0, 0.0, 0.0, 0.0};
+  using Clock = std::chrono::steady_clock;
+  static double since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  }
   bool has_pending = false;
   Vector pending, pending_before, result_tau, tau, commanded;
   std::unique_ptr<Divergence> divergence;
@@ -201,6 +265,8 @@ struct Loop::Impl {
       pinocchio::initConstraintDynamics(model, data, constraints, constraint_datas);
     } else if (spec.plant != "free-floating") {
       throw std::invalid_argument("unknown plant '" + spec.plant + "'");
+    } else if (spec.tree) {
+      tree = make_tree(model);
     }
     if (spec.integrator == "rk4")
       integrator = Integrator::kCF4;
@@ -382,6 +448,13 @@ struct Loop::Impl {
   // ------------------------------------------------------------ the plant
   /// Accelerations at (qx, vx) under the held torque, springs and friction included.
   void dynamics(const Vector& qx, const Vector& vx, Vector& out) {
+    Clock::time_point t0;
+    if (profiling) t0 = Clock::now();
+    forward(qx, vx, out);
+    if (profiling) timers[3] += since(t0);
+  }
+
+  void forward(const Vector& qx, const Vector& vx, Vector& out) {
     applied_force.head(nb).setZero();
     if (disturbed) {  // JointDisturbance.torque, about the run's initial angles
       pinocchio::difference(model, q0, qx, dq);
@@ -398,6 +471,8 @@ struct Loop::Impl {
     if (closed)
       out = pinocchio::constraintDynamics(model, data, qx, vx, applied_force, constraints,
                                           constraint_datas, prox);
+    else if (tree)
+      tree->aba(qx.data(), vx.data(), applied_force.data(), out.data());
     else
       out = pinocchio::aba(model, data, qx, vx, applied_force, pinocchio::Convention::WORLD);
   }
@@ -626,7 +701,10 @@ struct Loop::Impl {
     }
     tau = commanded;
     if (spec.torque_limit > 0) tau = tau.cwiseMax(-spec.torque_limit).cwiseMin(spec.torque_limit);
+    Clock::time_point t0;
+    if (profiling) t0 = Clock::now();
     log_row(row, t);
+    if (profiling) timers[1] += since(t0);
     if (divergence && divergence->update(t, errors.data(), arrays.energy[row] + arrays.potential[row],
                                          work))
       return LoopEvent::kDivergence;
@@ -640,7 +718,10 @@ struct Loop::Impl {
       // the pending torque of the step's start, to hand back if it stops here
       const bool had_pending = has_pending;
       pending_before = pending;
+      Clock::time_point t0;
+      if (profiling) t0 = Clock::now();
       const LoopEvent event = control_step(k, t);
+      if (profiling) timers[0] += since(t0);
       if (event != LoopEvent::kNone) {
         has_pending = had_pending;
         pending = pending_before;
@@ -652,6 +733,7 @@ struct Loop::Impl {
       }
       q_start = q;
       v_start = v;
+      if (profiling) t0 = Clock::now();
       for (long sub = 0; sub < spec.substeps; ++sub) {
         switch (integrator) {
           case Integrator::kCF4: cf4(spec.dt); break;
@@ -668,6 +750,7 @@ struct Loop::Impl {
       }
       pinocchio::difference(model, q_start, q, dq);  // the held torque's exact work
       work += tau.dot(dq.tail(nj));
+      if (profiling) timers[2] += since(t0);
       ++k;
     }
     return LoopEvent::kNone;
@@ -685,6 +768,15 @@ long Loop::nv() const { return impl_->nv; }
 long Loop::task_dim() const { return impl_->m; }
 const LoopSpec& Loop::spec() const { return impl_->spec; }
 Step& Loop::step() { return impl_->step; }
+
+void Loop::profile(bool on) {
+  impl_->profiling = on;
+  for (double& t : impl_->timers) t = 0.0;
+}
+
+std::vector<double> Loop::timings() const {
+  return {impl_->timers, impl_->timers + 4};
+}
 
 void Loop::start(const double* q0, const double* v0, const LoopArrays& arrays,
                  double watch_condition) {
@@ -719,6 +811,37 @@ void Loop::state(double* q, double* v, double* work) const {
 bool Loop::pending(double* tau) const {
   if (impl_->has_pending) Eigen::Map<Vector>(tau, impl_->nj) = impl_->pending;
   return impl_->has_pending;
+}
+
+bool tree_aba(PyObject* model, const double* q, const double* v, const double* tau,
+              double* qdd) {
+  const Model& m = extracted<Model>(model, "pinocchio.Model");
+  auto tree = make_tree(m);
+  if (!tree) return false;
+  tree->aba(q, v, tau, qdd);
+  return true;
+}
+
+double time_forward_dynamics(PyObject* model, const double* q, const double* v,
+                             const double* tau, long n, bool use_tree) {
+  const Model& m = extracted<Model>(model, "pinocchio.Model");
+  auto tree = use_tree ? make_tree(m) : nullptr;
+  if (use_tree && !tree) throw std::invalid_argument("the tree kernel does not know a joint");
+  Data data(m);
+  const Eigen::Map<const Vector> qm(q, m.nq), vm(v, m.nv), tm(tau, m.nv);
+  Vector out(m.nv);
+  double sink = 0.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long i = 0; i < n; ++i) {
+    if (tree)
+      tree->aba(q, v, tau, out.data());
+    else
+      out = pinocchio::aba(m, data, qm, vm, tm, pinocchio::Convention::WORLD);
+    sink += out[0];
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  if (sink == 1.2345e300) std::abort();  // keeps the loop
+  return std::chrono::duration<double>(t1 - t0).count() / static_cast<double>(n);
 }
 
 }  // namespace ffct::native

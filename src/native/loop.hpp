@@ -67,6 +67,7 @@ struct LoopSpec {
   std::string integrator = "rk4";  ///< "rk4" (CF4), "rkmk4", "euler"
   // plant
   std::string plant = "free-floating";  ///< or "closed-chain"
+  bool tree = true;  ///< a free-floating plant's dynamics by TreeDynamics when it can
   long body_nv = 6;
   long body_joint = 1;
   std::vector<long> zero_torque;  ///< v indices no torque reaches (passive joints, a pin)
@@ -127,6 +128,13 @@ enum class LoopEvent : int {
   kNotFinite = 5,   ///< the state is no longer finite after the period
 };
 
+/// The forward dynamics of tree.hpp at one state (false: a joint it does not know).
+bool tree_aba(PyObject* model, const double* q, const double* v, const double* tau, double* qdd);
+/// Mean seconds per forward-dynamics call over n calls in C++: the tree kernel or
+/// pinocchio::aba (world convention), for the benchmarks.
+double time_forward_dynamics(PyObject* model, const double* q, const double* v,
+                             const double* tau, long n, bool use_tree);
+
 class Loop {
  public:
   /// ``plant_model`` and ``controller_model`` are the Python side's pin.Model objects
@@ -160,6 +168,11 @@ class Loop {
   bool pending(double* tau) const;
   /// The compiled step this loop calls.
   Step& step();
+  /// Times the parts of the run from now on (on) or not (the benchmarks), timers reset.
+  void profile(bool on);
+  /// Seconds spent so far in: control steps (with their log), the log alone, physics
+  /// periods (integration and work), the forward-dynamics calls alone.
+  std::vector<double> timings() const;
 
  private:
   struct Impl;
