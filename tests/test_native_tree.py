@@ -23,8 +23,10 @@ def robots():
 
 
 def with_extras():
-    """The robot with armature on every joint, gravity, and an unaligned and a prismatic
-    joint: every kind the kernel knows, and the terms it must not drop."""
+    """A tree of every joint kind the kernel knows, with armature and gravity.
+
+    Unaligned, prismatic and unbounded joints on a free-flyer: the terms it must not drop.
+    """
     model = pin.Model()
     model.gravity = pin.Motion(np.array([0.1, -0.2, -9.81, 0.0, 0.0, 0.0]))
     root = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root")
