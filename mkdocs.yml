@@ -21,6 +21,7 @@ nav:
   - Controllers: controllers.md
   - Cooperative manipulation: cooperative.md
   - Simulation: simulation.md
+  - Output folders and long runs: outputs.md
   - Visualization: visualization.md
   - ffct with MuJoCo and Basilisk: mujoco-basilisk.md
   - Reproducing the paper: reproduction.md
@@ -40,6 +41,7 @@ nav:
       - ffct.simulation: api/simulation.md
       - ffct.analysis: api/analysis.md
       - ffct.executor: api/executor.md
+      - ffct.progress: api/progress.md
       - ffct.report: api/report.md
       - ffct.integrations: api/integrations.md
       - ffct.viz: api/viz.md

@@ -35,7 +35,7 @@ import numpy as np
 from ffct.analysis.experiments import EndpointExperiment, named_controller, trajectory_deviation
 from ffct.catalog import load
 from ffct.errors import AnalysisError, InvalidMassError
-from ffct.executor import Progress, as_executor
+from ffct.executor import Progress, as_executor, chunk_progress
 from ffct.robot import Robot
 from ffct.robot.inertia import make_inertia
 from ffct.simulation.imperfections import PRESETS, Imperfections
@@ -215,7 +215,7 @@ def closed_loop_monte_carlo(robot: str | Robot = "planar-two-arm", samples: int 
         duration: Simulated time per run [s] (errors count after 2 s).
         noise: Sensing imperfections (their seed is replaced by the sample's).
         executor: Anything :func:`ffct.executor.as_executor` accepts.
-        progress: ``progress(done_chunks, total_chunks)``.
+        progress: ``progress(done_samples, samples)``, as samples complete.
         chunk_size: Samples per work item.
 
     Raises:
@@ -232,7 +232,8 @@ def closed_loop_monte_carlo(robot: str | Robot = "planar-two-arm", samples: int 
                     mass[i:i + chunk_size], inertia[i:i + chunk_size],
                     tuple(int(s) for s in seeds[i:i + chunk_size]))
              for i in range(0, samples, chunk_size)]
-    parts = as_executor(executor).map(_run_chunk, items, progress,
+    parts = as_executor(executor).map(_run_chunk, items,
+                                      chunk_progress(progress, [c.indices for c in items]),
                                       shared=None if named else robot)
     return ClosedLoopMonteCarlo(name, mass, inertia, seeds, np.concatenate(parts), float(sigma),
                                 int(seed), float(duration), noise)

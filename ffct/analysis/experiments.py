@@ -136,7 +136,8 @@ class EndpointExperiment:
 
     def run(self, controller: object, *, duration: float = 10.0,
             imperfections: Imperfections | None = None, inputs: StepInputs | None = None,
-            body_wrench: BodyWrench | None = None, label: str = "") -> EndpointRun:
+            body_wrench: BodyWrench | None = None, label: str = "",
+            progress: Callable[[float], None] | None = None) -> EndpointRun:
         """One closed-loop run around ``controller`` (see :func:`run_endpoint`)."""
         setup = self.setup
         imp = imperfections or Imperfections()
@@ -150,7 +151,7 @@ class EndpointExperiment:
         sim = Simulator(setup.plant, control, self.monitors, imp, body_wrench=wrench,
                         passive=setup.passive)
         start = time.perf_counter()
-        log = sim.run(setup.q0, setup.v0, paper_settings(duration),
+        log = sim.run(setup.q0, setup.v0, paper_settings(duration), progress=progress or False,
                       meta={"scenario": "endpoint", "robot": self.truth.name, "label": label})
         return EndpointRun(log, min(setup.settle, duration / 2), label,
                            time.perf_counter() - start)
@@ -160,7 +161,8 @@ def run_endpoint(robot: str | Robot, factory: ControllerFactory, *,
                  model: Robot | None = None, duration: float = 10.0,
                  imperfections: Imperfections | None = None,
                  inputs: StepInputs | None = None, body_wrench: BodyWrench | None = None,
-                 circle_scale: float = 1.0, label: str = "") -> EndpointRun:
+                 circle_scale: float = 1.0, label: str = "",
+                 progress: Callable[[float], None] | None = None) -> EndpointRun:
     """Simulate the endpoint experiment (Figs. 5-7) on ``robot`` with a chosen controller.
 
     Args:
@@ -176,6 +178,7 @@ def run_endpoint(robot: str | Robot, factory: ControllerFactory, *,
         circle_scale: Factor on the circle's radius (same start point, centre and
             plane direction; for arms of another reach).
         label: Recorded in the log.
+        progress: A callback of the simulated time reached [s].
 
     Raises:
         ConfigurationError: As :meth:`ffct.simulation.scenarios.Scenario.run`.
@@ -183,7 +186,7 @@ def run_endpoint(robot: str | Robot, factory: ControllerFactory, *,
     experiment = EndpointExperiment(robot, circle_scale)
     return experiment.run(experiment.controller(factory, model), duration=duration,
                           imperfections=imperfections, inputs=inputs, body_wrench=body_wrench,
-                          label=label)
+                          label=label, progress=progress)
 
 
 def _scaled_circle(circle: Circle, scale: float) -> Circle:

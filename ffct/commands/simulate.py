@@ -18,6 +18,7 @@ from ffct.commands._args import (
     finite_float,
     non_negative_int,
     positive_float,
+    positive_int,
     robot_from_args,
 )
 from ffct.commands._output import RunOutput, progress_bar
@@ -78,6 +79,10 @@ def _configure(p: argparse.ArgumentParser) -> None:
                    help="rk4: the commutator-free Lie-group Runge-Kutta method of order 4 "
                         "(CF4) on pin.integrate; rkmk4: Runge-Kutta-Munthe-Kaas of order 4 "
                         "(a cross-check); euler: semi-implicit Euler")
+    p.add_argument("--log-every", type=positive_int, default=1, metavar="N",
+                   help="log every N-th control sample (and the last): bounds the memory and "
+                        "the files of long runs; the metrics are computed over the logged "
+                        "samples")
     from ffct.simulation.plant import PLANTS
 
     p.add_argument("--plant", default="pinocchio", choices=list(PLANTS),
@@ -117,9 +122,9 @@ def _bars(args: argparse.Namespace) -> Callable[[str], Any]:
     def start(label: str) -> Any:
         bar = progress_bar(args.duration, label, args.quiet, unit="s")
 
-        def update(t: float) -> None:
-            bar.update(max(0.0, t - bar.n))
-            if t >= args.duration - 1.5 / args.control_rate:
+        def update(t: float) -> None:  # t: the simulated time reached [s]
+            bar.update(max(0.0, min(t, args.duration) - bar.n))
+            if t >= args.duration - 0.5 / args.control_rate:
                 bar.close()
         return update
     return start
@@ -233,7 +238,7 @@ def _simulate(args: argparse.Namespace) -> int:
         imp = replace(imp, mass_error=args.mass_error)
     imp = replace(imp, seed=args.seed)
     settings = SimulationSettings(args.duration, args.physics_rate, args.control_rate,
-                                  args.integrator)
+                                  args.integrator, args.log_every)
     robot = _scenario_robot(args, loaded)
     bars = _bars(args)
     running = {"label": "", "stepped": False}  # the current run, and whether it stepped
@@ -301,20 +306,28 @@ def _simulate(args: argparse.Namespace) -> int:
                                                     - loaded.body_mass}}
     if plan is not None:
         summary["plan"] = {**plan.record(), "open_loop_max_T_minus_I": deviation}
-    with RunOutput(args.out, "simulate", record) as run:
+    compared = not args.no_plots and {"full", "simplified"} <= set(results)
+    n_files = (len(results) * (2 if args.no_plots else 4) + compared
+               + (2 if args.animate else 0) + 1)
+    with RunOutput(args.out, "simulate", record) as run, \
+            progress_bar(n_files, "writing", args.quiet, unit="file") as written:
         for name, res in results.items():
             stem = name.replace(", ", "_").replace(" ", "_").replace("%", "pct").replace("+", "")
             res.log.save_npz(run.dir / f"log_{stem}.npz")
             res.log.save_csv(run.dir / f"log_{stem}.csv")
+            written.update(2)
             summary[name] = {"metrics": asdict(res.metrics), "imperfections": imp.describe()}
             if not args.no_plots:
                 plots.plot_tracking(res.log, run.dir / f"tracking_{stem}.png")
+                written.update()
                 plots.plot_snapshots(res.log, res.setup.plant.robot,
                                      run.dir / f"snapshots_{stem}.png")
-        if not args.no_plots and {"full", "simplified"} <= set(results):
+                written.update()
+        if compared:
             plots.plot_error_comparison({"full-order": results["full"].log,
                                          "simplified": results["simplified"].log},
                                         run.dir / "errors_full_vs_simplified.png")
+            written.update()
         for name, failure in failed.items():
             summary[name] = {"failed": failure}
         if comparison is not None:
@@ -326,11 +339,13 @@ def _simulate(args: argparse.Namespace) -> int:
 
             shown = results.get("simplified") or next(iter(results.values()))
             for name in ("animation.html", "animation.gif"):
-                write_animation(shown.log, run.dir / name)
+                write_animation(shown.log, run.dir / name, quiet=args.quiet)
+                written.update()
         if live is not None:
             live.finish(run.dir)
         (run.dir / "metrics.json").write_text(json.dumps(summary, indent=2, default=str)
                                               + "\n", encoding="utf-8")
+        written.update()
     print(_metrics_table(results))
     print(f"real-time factor {first.metrics.real_time_factor:.1f}x "
           f"({first.metrics.wall_time:.2f} s for {args.duration:g} s simulated); momentum "

@@ -7,10 +7,10 @@ import numpy as np
 from ffct.analysis.charts import plot_monte_carlo_distributions
 from ffct.analysis.closed_loop_mc import NOISE, closed_loop_monte_carlo
 from ffct.analysis.paper import PAPER_ROBOT
+from ffct.progress import counter
 from ffct.report import verdicts
 from ffct.report.context import ReportContext, SectionOutput
 from ffct.report.formatting import figure, fmt, pct, table
-from ffct.report.shared import tqdm_progress
 
 __all__ = ["SAMPLES", "build"]
 
@@ -23,16 +23,15 @@ DURATION = {"fast": 3.0, "default": 5.0, "full": 5.0}
 def build(ctx: ReportContext) -> SectionOutput:
     """Three closed-loop runs per sample; distributions, shares and the claim."""
     mode = "fast" if ctx.fast else "full" if ctx.full else "default"
-    n, duration, chunk = SAMPLES[mode], DURATION[mode], 4
+    # one sample (three runs) a work item on one process, so that the bar moves by samples
+    n, duration = SAMPLES[mode], DURATION[mode]
+    chunk = 4 if ctx.executor.workers > 1 else 1
     ctx.log(f"  closed-loop Monte Carlo: {n} samples x 3 runs of {duration:g} s on "
             f"{ctx.executor!r}")
-    progress, bar = tqdm_progress(-(-n // chunk), "closed-loop Monte Carlo")
-    try:
+    with ctx.bar(n, "closed-loop Monte Carlo", "sample") as bar:
         mc = closed_loop_monte_carlo(PAPER_ROBOT, n, sigma=0.01, seed=ctx.seed,
                                      duration=duration, executor=ctx.executor,
-                                     progress=progress, chunk_size=chunk)
-    finally:
-        bar.close()
+                                     progress=counter(bar), chunk_size=chunk)
     files = [mc.to_csv(ctx.path("data/closed_loop_monte_carlo.csv"))]
     fig = plot_monte_carlo_distributions(ctx.path("fig_closed_loop_monte_carlo.png"), mc)
     files.append(fig)
@@ -50,7 +49,9 @@ def build(ctx: ReportContext) -> SectionOutput:
         rows.append((label, q(x, 0.05), q(x, 0.5), q(x, 0.95), fmt(1e3 * float(x.max()), 4)))
     simp, mass = mc.column("d_simplification"), mc.column("d_mass_error")
     smaller = mc.simplification_smaller
-    verdict = verdicts.fraction(smaller, len(mc), "closed-loop samples")
+    verdict = verdicts.fraction(smaller, len(mc), "closed-loop samples",
+                                units="share of samples where the simplification moves the "
+                                      "error less than the per-link 1% model error")
     ratio = mass / simp
     text = [
         "The simulation section's \"1% mass error\" scales every mass by +1% alike, a pure "
@@ -71,7 +72,8 @@ def build(ctx: ReportContext) -> SectionOutput:
         table(["quantity", "5th percentile", "median", "95th percentile", "max"], rows),
         "",
         f"The simplification moves the error less than the per-link 1% model error in "
-        f"{smaller} of {len(mc)} samples ({pct(smaller / len(mc), 0)}); the model error's "
+        f"{smaller} of {len(mc)} samples ({pct(smaller / len(mc), 0)}, Wilson 95% interval "
+        f"{pct(verdict.ci95[0], 0)}-{pct(verdict.ci95[1], 0)}); the model error's "  # type: ignore[index]
         f"effect is a median {fmt(float(np.median(ratio)), 2)} times the simplification's "
         f"(5th-95th percentile {fmt(float(np.quantile(ratio, 0.05)), 2)}-"
         f"{fmt(float(np.quantile(ratio, 0.95)), 2)}). The simplification's effect barely "
@@ -81,9 +83,11 @@ def build(ctx: ReportContext) -> SectionOutput:
         figure(ctx, fig, "Closed-loop Monte Carlo: each controller's largest error (left) and "
                "the two effects (right)"),
     ]
-    ctx.claim("simplified closed-loop error below a per-link random 1% mass uncertainty's "
-              "(abstract), closed-loop Monte Carlo", "less than 1% mass uncertainty",
-              f"smaller in {smaller} of {len(mc)} samples (medians "
-              f"{fmt(1e3 * float(np.median(simp)), 4)} vs {fmt(1e3 * float(np.median(mass)), 4)}"
-              " mm)", verdict)
+    lo, hi = verdict.ci95  # type: ignore[misc]
+    ctx.claim("less-than-mass-uncertainty", verdict,
+              part="closed loop, per-link random model error",
+              paper="less than 1% mass uncertainty",
+              ours=f"smaller in {smaller} of {len(mc)} samples (95% interval {pct(lo, 0)}-"
+                   f"{pct(hi, 0)}; medians {fmt(1e3 * float(np.median(simp)), 4)} vs "
+                   f"{fmt(1e3 * float(np.median(mass)), 4)} mm)")
     return SectionOutput("\n".join(text), tuple(files))

@@ -9,7 +9,10 @@ from pathlib import Path
 
 from ffct.errors import AnalysisError
 from ffct.executor import as_executor
-from ffct.report.context import Claim, ReportContext, Section, SectionOutput
+from ffct.progress import Bars
+from ffct.progress import bars as default_bars
+from ffct.report import records, summary
+from ffct.report.context import ReportContext, Section, SectionOutput
 from ffct.report.sections import SECTIONS
 
 __all__ = ["ReportResult", "generate_report"]
@@ -26,15 +29,18 @@ class ReportResult:
         path: The report (``report.md``).
         files: Every figure and table written.
         sections: Section keys, in report order.
-        claims: The claims checked.
+        claims: The claims checked, one record per claim of the paper (its checks
+            grouped into parts), as written to ``claims.json``.
+        claims_path: ``claims.json``, beside the report.
         seconds: Wall time per section [s].
     """
 
     path: Path
     files: tuple[Path, ...]
     sections: tuple[str, ...]
-    claims: tuple[Claim, ...]
+    claims: tuple[records.ClaimRecord, ...]
     seconds: dict[str, float]
+    claims_path: Path
 
 
 def generate_report(out: str | Path, *, fast: bool = False, full: bool = False, seed: int = 0,
@@ -43,8 +49,11 @@ def generate_report(out: str | Path, *, fast: bool = False, full: bool = False, 
                     only: Sequence[str] | None = None,
                     sections: Sequence[Section] = SECTIONS,
                     bench_results: str | Path | None = None,
-                    command: str = "") -> ReportResult:
+                    command: str = "", bars: Bars | None = None) -> ReportResult:
     """Build every section and write ``report.md`` with its figures into ``out``.
+
+    Also writes ``claims.json`` (:mod:`ffct.report.records`): one record per claim
+    checked, with the numbers its verdict follows from.
 
     Args:
         out: Output directory (created).
@@ -59,6 +68,8 @@ def generate_report(out: str | Path, *, fast: bool = False, full: bool = False, 
         sections: The sections, in report order (default :data:`SECTIONS`).
         bench_results: Folder holding ``bench.json`` from ``ffct bench --out DIR``.
         command: The command line to record in the report.
+        bars: Makes the progress bars of the sections' long phases (default
+            :func:`ffct.progress.bars`: stderr, on a terminal only).
 
     Returns:
         The paths written and the claims checked.
@@ -86,7 +97,7 @@ def generate_report(out: str | Path, *, fast: bool = False, full: bool = False, 
                         executor=as_executor(executor), log=log, points=13 if fast else 61,
                         grid_step=45.0 if fast else 15.0, samples=12 if fast else 200,
                         bench_results=None if bench_results is None else Path(bench_results),
-                        command=command)
+                        command=command, bars=bars or default_bars())
     build_order = [s for s in ordered if not s.deferred] + [s for s in ordered if s.deferred]
     outputs: dict[str, SectionOutput] = {}
     seconds: dict[str, float] = {}
@@ -113,10 +124,14 @@ def generate_report(out: str | Path, *, fast: bool = False, full: bool = False, 
         files += outputs[sec.key].files
     path = out_dir / "report.md"
     path.write_text("\n".join(lines), encoding="utf-8")
+    claims_path = ctx.results.get("claims_file") or summary.write(ctx)  # without a summary
+    if ctx.results.get("claims_checks", len(ctx.claims)) != len(ctx.claims):
+        raise AnalysisError("a section recorded a claim after the summary was built; only "
+                            "the summary and the reproducibility note are built after it")
     log(f"wrote {path} ({len(files)} figures and tables) in "
         f"{time.perf_counter() - start:.1f} s")
-    return ReportResult(path, tuple(files), tuple(s.key for s in ordered), tuple(ctx.claims),
-                        seconds)
+    return ReportResult(path, tuple(files), tuple(s.key for s in ordered),
+                        records.group(ctx.claims), seconds, Path(claims_path))  # type: ignore[arg-type]
 
 
 def _anchor(title: str) -> str:

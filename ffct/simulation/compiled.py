@@ -17,9 +17,9 @@ stops at the first control step where one of its checks could stop the run (the
 controller's condition number over its limit or a failed step, the run watch's
 condition threshold and speed limits, the divergence criterion, a state no longer
 finite after the period) and hands the run over with the state at the start of that
-step: :meth:`CompiledRun.handover` replays the divergence criterion over the rows logged so far,
-rewinds the sensor's generator, and the Python loop redoes the step and raises its
-error (or carries on to the end). A run whose control law, controller, plant or
+step: :meth:`CompiledRun.handover` gives the Python loop the rows logged so far, the
+divergence criterion's state and the sensor's generator rewound, and the Python loop
+redoes the step and raises its error (or carries on to the end). A run whose control law, controller, plant or
 references the compiled loop does not know runs on Python (:func:`unsupported_reason`
 says why; ``Simulator(backend=...)``).
 """
@@ -40,7 +40,7 @@ __all__ = ["CompiledRun", "Handover", "LOG_FIELDS", "build", "unsupported_reason
 #: The log arrays the compiled loop fills, in the order the extension takes them.
 LOG_FIELDS = ("t", "q", "v", "tau", "tau_commanded", "position", "rotation",
               "reference_position", "reference_rotation", "body_position", "body_rotation",
-              "momentum", "energy", "work", "errors", "potential")
+              "momentum", "energy", "work")
 
 
 def _ext() -> Any:
@@ -158,8 +158,8 @@ class Handover:
         v: Velocity at its start.
         work: Actuator work so far [J].
         pending: The delayed control output waiting (with a one-sample delay), or None.
-        rows: The log's rows 0..k-1, as the Python loop's lists.
-        watch: The divergence criterion having seen those rows (None: none).
+        rows: The log so far (a :class:`~ffct.simulation.log.LogRecorder`).
+        watch: The divergence criterion having seen steps 0..k-1 (None: none).
         event: Why the compiled loop stopped (the extension's event code).
     """
 
@@ -168,7 +168,7 @@ class Handover:
     v: np.ndarray
     work: float
     pending: ControlResult | None
-    rows: dict[str, list[np.ndarray]]
+    rows: Any
     watch: Any
     event: int
 
@@ -177,7 +177,8 @@ class Handover:
 EVENTS = {1: "the control step failed or its condition number exceeds the controller's limit",
           2: "the controller's condition number rose past the run watch's threshold",
           3: "a joint or the body moved faster than its limit",
-          4: "the divergence criterion", 5: "the state was no longer finite"}
+          4: "the divergence criterion", 5: "the state was no longer finite",
+          6: "the log's arrays were full"}
 
 
 class CompiledRun:
@@ -205,6 +206,9 @@ class CompiledRun:
         spec.steps, spec.substeps = self.n_ctrl, settings.substeps
         spec.dt, spec.control_rate = settings.physics_dt, float(settings.control_rate)
         spec.integrator = settings.integrator
+        spec.log_every = int(settings.log_every)
+        # the log's rows: every log_every-th sample and the last (Simulator._begin's)
+        self.capacity = self.n_ctrl // settings.log_every + 2
         spec.plant, spec.body_nv, spec.body_joint = kind, robot.body_nv, robot.body_joint_id
         spec.zero_torque = list(zero)
         # the sensor
@@ -252,15 +256,12 @@ class CompiledRun:
                 index(ref)
             tasks.append(ts)
         monitors = []
-        self.watched = 0
         for mon, fid, rotation in zip(sim.monitors, sim._monitor_ids, sim._with_rotation,
                                       strict=True):
             ms = ext.MonitorSpec()
             ms.frame, ms.axes = int(fid), [int(a) for a in mon.axes]
             ms.reference = -1 if mon.reference is None else index(mon.reference)
             ms.watch_rotation = bool(rotation)
-            if mon.reference is not None:
-                self.watched += 2 if rotation else 1
             monitors.append(ms)
         spec.references, spec.tasks, spec.monitors = specs, tasks, monitors
         # what stops the compiled loop
@@ -312,15 +313,9 @@ class CompiledRun:
         return self._watch_step
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """Fresh log arrays of one run (``np.empty``: rows after a stop stay undefined)."""
-        n, robot, k = self.n_ctrl + 1, self.sim.robot, len(self.sim.monitors)
-        nq, nv, nj = robot.model.nq, robot.nv, robot.n_joints
-        shapes = {"t": (n,), "q": (n, nq), "v": (n, nv), "tau": (n, nj),
-                  "tau_commanded": (n, nj), "position": (n, k, 3), "rotation": (n, k, 3),
-                  "reference_position": (n, k, 3), "reference_rotation": (n, k, 3),
-                  "body_position": (n, 3), "body_rotation": (n, 3), "momentum": (n, 6),
-                  "energy": (n,), "work": (n,), "errors": (n, self.watched), "potential": (n,)}
-        return {f: np.empty(shapes[f]) for f in LOG_FIELDS}
+        """Fresh log arrays of one run (``np.empty``: the rows not written stay undefined)."""
+        shapes = self.sim._sample_shapes()
+        return {f: np.empty((self.capacity, *shapes[f])) for f in LOG_FIELDS}
 
     def start(self, q: np.ndarray, v: np.ndarray, guard: Any) -> tuple[Any, dict, Any]:
         """A started run: the extension's loop, its arrays, the generator state it drew from.
@@ -343,29 +338,40 @@ class CompiledRun:
         times = np.arange(n) / self.settings.control_rate
         tables = [np.ascontiguousarray(_table(r, times)) for r in self._tables]
         self._loop.start(np.ascontiguousarray(q, float), np.ascontiguousarray(v, float),
-                         [logs[f].reshape(-1) for f in LOG_FIELDS], draws, tables, float(limit))
+                         [logs[f].reshape(-1) for f in LOG_FIELDS], draws, tables, float(limit),
+                         self.capacity)
         return self._loop, logs, (rng_state, start)
 
     def handover(self, loop: Any, logs: dict[str, np.ndarray], drawn: Any, event: int,
-                 guard: Any, watch_factory: Callable[[], Any]) -> Handover:
-        """The Python loop's state at the step the compiled loop stopped at (module docstring)."""
+                 guard: Any, watch: Any, rows: Any) -> Handover:
+        """The Python loop's state at the step the compiled loop stopped at (module docstring).
+
+        Args:
+            loop: The extension's loop, stopped.
+            logs: Its arrays.
+            drawn: The sensor's generator state before the run's draws, and the run
+                watch's start condition (:meth:`start`).
+            event: Why it stopped.
+            guard: The run's :class:`~ffct.simulation.watch.RunWatch`.
+            watch: A fresh :class:`~ffct.simulation.checks.DivergenceWatch` of the run
+                (None: none), given the compiled criterion's state.
+            rows: An empty :class:`~ffct.simulation.log.LogRecorder`, given the rows
+                logged so far.
+        """
         k = int(loop.next)
-        q_k, v_k, work_k, pending_k = loop.state()
-        while True:  # the divergence criterion over rows 0..k-1 (the reference's numbers)
-            watch = watch_factory()
-            found = None
-            if watch is not None:
-                for j in range(k):
-                    if watch.update(float(logs["t"][j]), [float(e) for e in logs["errors"][j]],
-                                    float(logs["energy"][j] + logs["potential"][j]),
-                                    float(logs["work"][j])) is not None:
-                        found = j
-                        break
-            if found is None:
-                break
-            k = found  # the reference stops at an earlier row (a tie): redo that step
-            q_k, v_k, work_k = logs["q"][k], logs["v"][k], float(logs["work"][k])
-            pending_k = logs["tau_commanded"][k] if self.sim.imperfections.delay and k else None
+        q_k, v_k, work_k, pending_k, q_prev, v_prev, logged, state = loop.state()
+        if watch is not None:  # DivergenceWatch's fields (loop.cpp's Divergence::state)
+            n = len(watch.quantities)
+            watch._current = [float(x) for x in state[:n]]
+            watch._envelope = [float(x) for x in state[n:2 * n]]
+            watch._from = [float(x) for x in state[2 * n:3 * n]]
+            watch._streak = [int(x) for x in state[3 * n:4 * n]]
+            count, e0, peak, spread, gross, work = state[4 * n:]
+            watch._count = int(count)
+            watch._e0 = None if math.isnan(e0) else float(e0)
+            watch._peak, watch._spread, watch._gross, watch._work = peak, spread, gross, work
+        for j in range(int(logged)):
+            rows.append(**{f: logs[f][j] for f in LOG_FIELDS})
         nb = self.sim.robot.body_nv
         pending = None
         if pending_k is not None:
@@ -379,10 +385,7 @@ class CompiledRun:
             if self.draws:
                 sensor.rng.standard_normal((k - 1, self.draws))
             guard.start = start
-            guard.last = sensor.measure(logs["q"][k - 1].copy(), logs["v"][k - 1].copy())
-        fields = [f for f in LOG_FIELDS if f not in ("errors", "potential")]
-        rows = {f: [logs[f][j].copy() if logs[f].ndim > 1 else float(logs[f][j])
-                    for j in range(k)] for f in fields}
+            guard.last = sensor.measure(np.array(q_prev), np.array(v_prev))
         return Handover(k, np.array(q_k, dtype=float), np.array(v_k, dtype=float),
                         float(work_k), pending, rows, watch, event)
 

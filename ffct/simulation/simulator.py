@@ -59,7 +59,7 @@ from ffct.simulation.checks import (
 )
 from ffct.simulation.imperfections import Imperfections, JointDisturbance, Sensor
 from ffct.simulation.integrators import INTEGRATORS
-from ffct.simulation.log import SimulationLog
+from ffct.simulation.log import LogRecorder, SimulationLog
 from ffct.simulation.metrics import AxisMetrics, Metrics, compute_metrics
 from ffct.simulation.plant import Plant
 from ffct.simulation.watch import RunWatch
@@ -68,6 +68,8 @@ __all__ = ["AxisMetrics", "ControlLaw", "Metrics", "Monitor", "SimulationLog",
            "SimulationSettings", "Simulator", "compute_metrics"]
 
 ControlLaw = Callable[[float, np.ndarray, np.ndarray], ControlResult]
+#: Most physics steps per control period (a physics rate beyond is a unit slip).
+MAX_SUBSTEPS = 1e6
 #: The loops a simulator runs on (``Simulator(backend=...)``).
 LOOP_BACKENDS = ("auto", "native", "python")
 
@@ -88,12 +90,16 @@ class SimulationSettings:
             rate.
         integrator: "rk4" (commutator-free Lie group Runge-Kutta, order 4; the default),
             "rkmk4" (Runge-Kutta-Munthe-Kaas, order 4) or "euler" (first order).
+        log_every: Log every this many control samples (and always the last one):
+            1 logs them all; a larger value bounds the memory of long runs (the
+            metrics are computed over the logged samples).
     """
 
     duration: float = 10.0
     physics_rate: float = 1000.0
     control_rate: float = 60.0
     integrator: str = "rk4"
+    log_every: int = 1
 
     def __post_init__(self) -> None:
         for name, unit in (("duration", "s"), ("physics_rate", "Hz"), ("control_rate", "Hz")):
@@ -110,6 +116,15 @@ class SimulationSettings:
                                      f"shorter than one control period "
                                      f"({1.0 / self.control_rate:.4g} s at "
                                      f"{self.control_rate:g} Hz)")
+        if self.physics_rate / self.control_rate > MAX_SUBSTEPS:
+            raise ConfigurationError("SimulationSettings.physics_rate", f"{self.physics_rate:g} "
+                                     f"Hz is {self.physics_rate / self.control_rate:.3g} physics "
+                                     f"steps per control period at {self.control_rate:g} Hz; "
+                                     f"at most {MAX_SUBSTEPS:g}")
+        if not (isinstance(self.log_every, (int, np.integer)) and not isinstance(
+                self.log_every, bool) and self.log_every >= 1):
+            raise ConfigurationError("SimulationSettings.log_every", "must be an integer >= 1, "
+                                     f"got {self.log_every!r}")
         if self.integrator not in INTEGRATORS:
             raise ConfigurationError("SimulationSettings.integrator",
                                      f"unknown '{self.integrator}'; integrators are: "
@@ -156,7 +171,7 @@ class _Run:
     watch: DivergenceWatch | None
     disturbance: JointDisturbance
     info: dict[str, object]
-    rows: dict[str, list]
+    rows: LogRecorder
     wall0: float
     n_ctrl: int
     k: int = 0
@@ -245,14 +260,23 @@ class Simulator:
         if backend == "native":
             self._loop_choice()  # refuses now a run that cannot be compiled
 
-    def _loop_choice(self, observer: object = None) -> tuple[str, str]:
+    def _loop_choice(self, observer: object = None,
+                     settings: SimulationSettings | None = None) -> tuple[str, str]:
         """The loop a run takes ("compiled" or "python") and why not the compiled one."""
         if self.backend == "python":
             return "python", "backend='python' was asked for"
         from ffct.simulation.compiled import unsupported_reason
+        from ffct.simulation.log import SPOOL_BYTES
 
         why = ("an observer (a live viewer) is a Python callback" if observer is not None
                else unsupported_reason(self))
+        if not why and settings is not None:
+            rows = int(round(settings.duration * settings.control_rate)) // settings.log_every
+            size = 8 * rows * sum(math.prod(s) for s in self._sample_shapes().values())
+            if size > SPOOL_BYTES:
+                why = (f"its log ({size / 2**20:.0f} MiB) is spooled to disk by the Python "
+                       f"loop; log every N-th sample (SimulationSettings.log_every) to run it "
+                       "compiled")
         if why and self.backend == "native":
             raise ConfigurationError("backend", f"the compiled loop cannot run this: {why}; "
                                      "use backend='auto' or 'python'")
@@ -296,7 +320,9 @@ class Simulator:
             q0: Initial configuration.
             v0: Initial velocity.
             settings: Timing (default 10 s, 1 kHz physics, 60 Hz control, RK4).
-            progress: Show a progress bar (True), or a callback of the simulated time.
+            progress: Show a progress bar (True), or a callback of the simulated time
+                reached [s], after each control period (the compiled loop calls it after
+                every few periods).
             meta: Extra metadata stored in the log.
             observer: Called with ``(t, q, v)`` of the plant at every control instant
                 (a live viewer).
@@ -334,8 +360,8 @@ class Simulator:
                         done = started[0].next
                         if bar is not None:
                             bar.update(min(done, run.n_ctrl) - bar.n)
-                        elif callable(progress):
-                            progress((min(done, run.n_ctrl) - 1) / run.settings.control_rate)
+                        elif callable(progress):  # the time reached
+                            progress(min(done, run.n_ctrl) / run.settings.control_rate)
                 log = self._compiled_end(run, engine, started, event)
                 if log is not None:
                     return log
@@ -359,15 +385,18 @@ class Simulator:
                 f" make the sampled loop unstable even on an exact model (spectral radius "
                 f"{radius:.3g} >= 1 per control period); raise the control rate or lower "
                 "the gains", SampledLoopWarning, stacklevel=3)
-        loop, note = self._loop_choice(observer)
+        loop, note = self._loop_choice(observer, settings)
         info = {"settings": settings, "plant": getattr(self.plant, "name", "pinocchio"),
                 "imperfections": imp.describe(),
                 "divergence": self.divergence, "sampled_loop_radius": radius,
                 "loop": loop, "loop_note": note, **(meta or {})}
+        n_ctrl = int(round(settings.duration * settings.control_rate))
+        # every `every`-th sample, the last, and where a run diverges: at most n // every + 2
+        # (the compiled loop logs into its own arrays, given to a recorder if handed over)
+        rows = None if loop == "compiled" else self._recorder(settings, n_ctrl)
         return _Run(settings, q, v, RunWatch(robot, self.control, self.on_singular, radius),
                     self._watch(settings), JointDisturbance(robot, imp, q, self.passive), info,
-                    {k: [] for k in _LOG_FIELDS}, time.perf_counter(),
-                    int(round(settings.duration * settings.control_rate)))
+                    rows, time.perf_counter(), n_ctrl)
 
     def _compiled_end(self, run: _Run, engine: Any, started: tuple, event: int
                       ) -> SimulationLog | None:
@@ -376,13 +405,16 @@ class Simulator:
 
         loop, logs, drawn = started
         if event == 0:
+            n = int(loop.logged)
             log = SimulationLog(labels=tuple(m.label for m in self.monitors),
                                 meta={**run.info, "wall_time": time.perf_counter() - run.wall0},
-                                **{f: logs[f] for f in _LOG_FIELDS})
+                                **{f: logs[f] if n == len(logs[f]) else logs[f][:n].copy()
+                                   for f in _LOG_FIELDS})
             self._warn_saturation(log)
             return log
         handover = engine.handover(loop, logs, drawn, event, run.guard,
-                                   lambda: self._watch(run.settings))
+                                   self._watch(run.settings),
+                                   self._recorder(run.settings, run.n_ctrl))
         run.k, run.q, run.v, run.work = handover.k, handover.q, handover.v, handover.work
         run.pending, run.rows, run.watch = handover.pending, handover.rows, handover.watch
         run.info["loop_note"] = (f"handed to the Python loop at t = "
@@ -404,6 +436,7 @@ class Simulator:
         limit = imp.torque_limit
         data = robot.model.createData()
         q, v, work, pending = run.q, run.v, run.work, run.pending
+        every = settings.log_every
         for k in range(run.k, n_ctrl + 1):
             t = k / settings.control_rate
             q_m, v_m = self.sensor.measure(q, v)
@@ -428,11 +461,13 @@ class Simulator:
             if limit is not None:
                 np.clip(tau, -limit, limit, out=tau)
             wrench = self.body_wrench(t, applied) if self.body_wrench else None
-            errors = self._log(rows, t, q, v, tau, commanded, work, data)
+            errors, energy = self._log(rows, k % every == 0 or k == n_ctrl, t, q, v, tau,
+                                       commanded, work, data)
             if watch is not None:
-                found = watch.update(t, errors, rows["energy"][-1] + disturbance.potential(q),
-                                     work)
+                found = watch.update(t, errors, energy + disturbance.potential(q), work)
                 if found is not None:
+                    if not (k % every == 0 or k == n_ctrl):  # log where it diverged
+                        self._log(rows, True, t, q, v, tau, commanded, work, data)
                     raise guard.explain(self._diverged(found.time, found.quantity,
                                                        found.value, found.reason, rows,
                                                        info, wall0), v)
@@ -448,7 +483,7 @@ class Simulator:
                                                   wrench)
                 return plant.forward_dynamics(qs, vs, tau, wrench)
 
-            q_start = q
+            q_start, v_start = q, v
             if advance is not None:
                 q, v = advance(q, v, tau, wrench, dt, sub,
                                disturbance.torque if disturbance.active else None)
@@ -459,27 +494,48 @@ class Simulator:
                 raise guard.explain(self._diverged(
                     (k + 1) / settings.control_rate, "state", math.nan, "is not finite "
                     "(the velocity or configuration overflowed)", rows, info, wall0),
-                    rows["v"][-1] if rows["v"] else None)
+                    v_start)
             # the torque is held over the period: its work is exactly tau . (joint travel)
             work += float(tau @ pin.difference(robot.model, q_start, q)[nb:])
             if bar is not None:
                 bar.update(1)
             elif callable(progress):
-                progress(t)
+                progress((k + 1) / settings.control_rate)  # the time reached
         if guard.damped:
             info["damped"] = guard.damped
         log = self._make_log(rows, info, wall0)
         self._warn_saturation(log)
         return log
 
-    def _make_log(self, rows: dict[str, list[np.ndarray]], info: dict[str, object],
+    def _recorder(self, settings: SimulationSettings, n_ctrl: int) -> LogRecorder:
+        """The log of a run: every ``log_every``-th sample, the last, and a divergence's."""
+        return LogRecorder(n_ctrl // settings.log_every + 2, self._sample_shapes(),
+                           **self._log_what(settings))
+
+    def _sample_shapes(self) -> dict[str, tuple[int, ...]]:
+        """The shape of one logged sample of each :class:`SimulationLog` array."""
+        k, n_tau = len(self.monitors), self.robot.nv - self.robot.body_nv
+        return {"t": (), "q": (self.robot.nq,), "v": (self.robot.nv,), "tau": (n_tau,),
+                "tau_commanded": (n_tau,), "position": (k, 3), "rotation": (k, 3),
+                "reference_position": (k, 3), "reference_rotation": (k, 3),
+                "body_position": (3,), "body_rotation": (3,), "momentum": (6,), "energy": (),
+                "work": ()}
+
+    @staticmethod
+    def _log_what(settings: SimulationSettings) -> dict[str, str]:
+        every = f", every {settings.log_every}th sample logged" if settings.log_every > 1 else ""
+        return {"what": f"a {settings.duration:g} s run at {settings.control_rate:g} Hz{every}",
+                "hint": "shorten it, or log every N-th sample (SimulationSettings.log_every, "
+                        "ffct simulate --log-every N)"}
+
+    def _make_log(self, rows: LogRecorder, info: dict[str, object],
                   wall0: float) -> SimulationLog:
-        arrays = {k: np.array(vals) for k, vals in rows.items()}
         return SimulationLog(labels=tuple(m.label for m in self.monitors),
-                             meta={**info, "wall_time": time.perf_counter() - wall0}, **arrays)
+                             meta={**info, "wall_time": time.perf_counter() - wall0},
+                             **rows.arrays())
 
     def _diverged(self, t: float, quantity: str, value: float, reason: str,
-                  rows: dict[str, list[np.ndarray]], info: dict[str, object],
+                  rows: LogRecorder, info: dict[str, object],
                   wall0: float) -> SimulationDivergedError:
         log = self._make_log(rows, {**info, "diverged": f"{quantity} at t = {t:.3f} s"}, wall0)
         return SimulationDivergedError(t, quantity, value, reason, log)
@@ -499,10 +555,14 @@ class Simulator:
                 f"{shown}; the computed torque does not linearize the loop there (raise the "
                 "limit or slow the reference)", SaturationWarning, stacklevel=3)
 
-    def _log(self, rows: dict[str, list[np.ndarray]], t: float, q: np.ndarray, v: np.ndarray,
+    def _log(self, rows: LogRecorder, keep: bool, t: float, q: np.ndarray, v: np.ndarray,
              tau: np.ndarray, commanded: np.ndarray, work: float,
-             data: pin.Data) -> list[float]:
-        """Record the sample at ``t``; returns the watched tracking errors (SI units)."""
+             data: pin.Data) -> tuple[list[float], float]:
+        """The sample at ``t``, recorded if ``keep``; the watched tracking errors and energy.
+
+        Returns:
+            The tracking errors (SI units) and the kinetic energy [J].
+        """
         model = self.robot.model
         pin.framesForwardKinematics(model, data, q)
         pos, rot, ref_pos, ref_rot, errors = [], [], [], [], []
@@ -532,19 +592,14 @@ class Simulator:
             if watched:
                 errors.append(0.0 if sample.rotation is None else math.hypot(
                     *pin.log3(placement.rotation @ sample.rotation.T)))
+        energy = self.plant.energy(q, v)
+        if not keep:
+            return errors, energy
         body = data.oMi[self.robot.body_joint_id]
-        rows["t"].append(t)
-        rows["q"].append(q.copy())
-        rows["v"].append(v.copy())
-        rows["tau"].append(tau.copy())
-        rows["tau_commanded"].append(np.array(commanded, dtype=float))
-        rows["position"].append(np.array(pos).reshape(-1, 3))
-        rows["rotation"].append(np.array(rot).reshape(-1, 3))
-        rows["reference_position"].append(np.array(ref_pos).reshape(-1, 3))
-        rows["reference_rotation"].append(np.array(ref_rot).reshape(-1, 3))
-        rows["body_position"].append(body.translation.copy())
-        rows["body_rotation"].append(pin.log3(body.rotation))
-        rows["momentum"].append(self.plant.momentum(q, v))
-        rows["energy"].append(self.plant.energy(q, v))
-        rows["work"].append(work)
-        return errors
+        rows.append(t=t, q=q, v=v, tau=tau, tau_commanded=commanded,
+                    position=np.reshape(pos, (-1, 3)), rotation=np.reshape(rot, (-1, 3)),
+                    reference_position=np.reshape(ref_pos, (-1, 3)),
+                    reference_rotation=np.reshape(ref_rot, (-1, 3)),
+                    body_position=body.translation, body_rotation=pin.log3(body.rotation),
+                    momentum=self.plant.momentum(q, v), energy=energy, work=work)
+        return errors, energy

@@ -80,7 +80,7 @@ struct PyLoop {
   nb::object step_object, watch_object;
   Loop loop;
   std::vector<nb::object> keep;
-  long rows, nq, nv, nj, monitors, watched;
+  long rows, nq, nv, nj, monitors, watched;  // rows: the run's control instants
 
   PyLoop(nb::handle plant_model, nb::handle controller_model, nb::handle step,
          const LoopSpec& spec, nb::handle constraint, nb::handle prox, nb::handle watch)
@@ -100,43 +100,41 @@ struct PyLoop {
   }
 
   /// ``logs``: t, q, v, tau, tau_commanded, position, rotation, reference_position,
-  /// reference_rotation, body_position, body_rotation, momentum, energy, work, errors,
-  /// potential (row-major float64, steps + 1 rows each).
+  /// reference_rotation, body_position, body_rotation, momentum, energy, work (row-major
+  /// float64, ``capacity`` rows each).
   void start(ConstArray q0, ConstArray v0, std::vector<Array> logs, nb::object draws,
-             std::vector<ConstArray> tables, double watch_condition) {
-    if (logs.size() != 16) throw nb::value_error("expected 16 log arrays");
-    const size_t n = static_cast<size_t>(rows);
-    const size_t sizes[16] = {n,         n * nq,      n * nv,       n * nj,      n * nj,
+             std::vector<ConstArray> tables, double watch_condition, long capacity) {
+    if (logs.size() != 14) throw nb::value_error("expected 14 log arrays");
+    if (capacity < 1) throw nb::value_error("capacity: at least one row");
+    const size_t n = static_cast<size_t>(capacity), steps = static_cast<size_t>(rows);
+    const size_t sizes[14] = {n,         n * nq,      n * nv,       n * nj,      n * nj,
                               n * monitors * 3, n * monitors * 3, n * monitors * 3,
-                              n * monitors * 3, n * 3, n * 3, n * 6, n, n,
-                              n * watched, n};
-    const char* names[16] = {"t", "q", "v", "tau", "tau_commanded", "position", "rotation",
+                              n * monitors * 3, n * 3, n * 3, n * 6, n, n};
+    const char* names[14] = {"t", "q", "v", "tau", "tau_commanded", "position", "rotation",
                              "reference_position", "reference_rotation", "body_position",
-                             "body_rotation", "momentum", "energy", "work", "errors",
-                             "potential"};
-    double* p[16];
-    for (int i = 0; i < 16; ++i) p[i] = data(logs[i], sizes[i], names[i]);
+                             "body_rotation", "momentum", "energy", "work"};
+    double* p[14];
+    for (int i = 0; i < 14; ++i) p[i] = data(logs[i], sizes[i], names[i]);
     LoopArrays a;
     a.t = p[0], a.q = p[1], a.v = p[2], a.tau = p[3], a.tau_commanded = p[4];
     a.position = p[5], a.rotation = p[6], a.reference_position = p[7];
     a.reference_rotation = p[8], a.body_position = p[9], a.body_rotation = p[10];
-    a.momentum = p[11], a.energy = p[12], a.work = p[13], a.errors = p[14];
-    a.potential = p[15];
+    a.momentum = p[11], a.energy = p[12], a.work = p[13];
     keep.clear();
     for (auto& l : logs) keep.push_back(nb::cast(l));
     const long d = loop.spec().draws;
     if (!draws.is_none()) {
       auto z = nb::cast<ConstArray>(draws);
-      a.draws = data(z, n * static_cast<size_t>(d), "draws");
+      a.draws = data(z, steps * static_cast<size_t>(d), "draws");
       keep.push_back(draws);
     } else if (d) {
       throw nb::value_error("draws: this run's sensor needs its noise");
     }
     for (auto& tb : tables) {
-      a.tables.push_back(data(tb, n * 24, "table"));
+      a.tables.push_back(data(tb, steps * 24, "table"));
       keep.push_back(nb::cast(tb));
     }
-    loop.start(data(q0, nq, "q0"), data(v0, nv, "v0"), a, watch_condition);
+    loop.start(data(q0, nq, "q0"), data(v0, nv, "v0"), a, watch_condition, capacity);
   }
 
   int advance(long until) {
@@ -144,12 +142,16 @@ struct PyLoop {
     return static_cast<int>(loop.advance(until));
   }
 
+  /// (q, v, work, pending or None, q and v of the previous step, logged rows, the
+  /// divergence criterion's state) at the start of next().
   nb::tuple state() const {
-    std::vector<double> q(nq), v(nv), pending(nj);
+    std::vector<double> q(nq), v(nv), pending(nj), qp(nq), vp(nv);
     double work;
     loop.state(q.data(), v.data(), &work);
+    loop.previous(qp.data(), vp.data());
     const bool has = loop.pending(pending.data());
-    return nb::make_tuple(q, v, work, has ? nb::cast(pending) : nb::none());
+    return nb::make_tuple(q, v, work, has ? nb::cast(pending) : nb::none(), qp, vp,
+                          loop.logged(), loop.watch_state());
   }
 };
 
@@ -286,6 +288,7 @@ void bind_loop(nb::module_& m) {
       .def_rw("disturbance_mask", &LoopSpec::disturbance_mask)
       .def_rw("torque_limit", &LoopSpec::torque_limit)
       .def_rw("delay", &LoopSpec::delay)
+      .def_rw("log_every", &LoopSpec::log_every)
       .def_rw("kp", &LoopSpec::kp)
       .def_rw("kv", &LoopSpec::kv)
       .def_rw("extra", &LoopSpec::extra)
@@ -314,12 +317,14 @@ void bind_loop(nb::module_& m) {
            nb::arg("constraint").none() = nb::none(), nb::arg("prox").none() = nb::none(),
            nb::arg("watch").none() = nb::none())
       .def("start", &PyLoop::start, nb::arg("q0"), nb::arg("v0"), nb::arg("logs"),
-           nb::arg("draws").none(), nb::arg("tables"), nb::arg("watch_condition"))
+           nb::arg("draws").none(), nb::arg("tables"), nb::arg("watch_condition"),
+           nb::arg("capacity"))
       .def("advance", &PyLoop::advance, nb::arg("until"))
       .def("state", &PyLoop::state)
       .def("profile", [](PyLoop& l, bool on) { l.loop.profile(on); }, nb::arg("on"))
       .def("timings", [](const PyLoop& l) { return l.loop.timings(); })
       .def_prop_ro("next", [](const PyLoop& l) { return l.loop.next(); })
+      .def_prop_ro("logged", [](const PyLoop& l) { return l.loop.logged(); })
       .def_prop_ro("watched", [](const PyLoop& l) { return l.watched; });
 
   m.def("run_groups", &run_groups, nb::arg("groups"), nb::arg("threads"));

@@ -92,7 +92,21 @@ class Divergence {
  public:
   explicit Divergence(const LoopSpec& s)
       : s_(s), n_(static_cast<Index>(s.floors.size())), current_(Vector::Zero(n_)),
-        envelope_(Vector::Zero(n_)), streak_(n_, 0) {}
+        envelope_(Vector::Zero(n_)), from_(Vector::Zero(n_)), streak_(n_, 0) {}
+
+  /// The state DivergenceWatch keeps (checks.py), to hand over: per quantity current,
+  /// envelope, from and streak, then count, e0 (NaN: none yet), peak, spread, gross, work.
+  std::vector<double> state() const {
+    std::vector<double> out;
+    for (Index i = 0; i < n_; ++i) out.push_back(current_[i]);
+    for (Index i = 0; i < n_; ++i) out.push_back(envelope_[i]);
+    for (Index i = 0; i < n_; ++i) out.push_back(from_[i]);
+    for (Index i = 0; i < n_; ++i) out.push_back(static_cast<double>(streak_[i]));
+    out.push_back(static_cast<double>(count_));
+    out.push_back(has_e0_ ? e0_ : std::numeric_limits<double>::quiet_NaN());
+    out.insert(out.end(), {peak_, spread_, gross_, work_});
+    return out;
+  }
 
   /// Whether the sample at time t stops the run.
   bool update(double t, const double* errors, double energy, double work) {
@@ -122,10 +136,12 @@ class Divergence {
     const bool counts = t >= s_.start - 1e-9;
     for (Index i = 0; i < n_; ++i) {
       const double cur = current_[i], env = envelope_[i];
-      if (counts && env > 0 && cur >= s_.growth * env)
+      if (counts && env > 0 && cur >= s_.growth * env) {
+        if (streak_[i] == 0) from_[i] = env;
         ++streak_[i];
-      else
+      } else {
         streak_[i] = 0;
+      }
       if (streak_[i] >= s_.windows && cur >= s_.floors[i]) found = true;
       envelope_[i] = std::max(env, cur);
       current_[i] = 0.0;
@@ -136,7 +152,7 @@ class Divergence {
  private:
   const LoopSpec& s_;
   Index n_;
-  Vector current_, envelope_;
+  Vector current_, envelope_, from_;
   std::vector<long> streak_;
   long count_ = 0;
   bool has_e0_ = false;
@@ -216,7 +232,9 @@ struct Loop::Impl {
   LoopArrays arrays;
   long k = 0;
   Vector q, v, q0, q_start, v_start, work_state;
-  double work = 0.0, watch_condition = -1.0;
+  double work = 0.0, watch_condition = -1.0, energy = 0.0, potential = 0.0;
+  long logged = 0, capacity = 0;  // rows of the log written, and room for
+  Vector q_prev, v_prev;          // the state at the start of the previous step
   // seconds spent in each part when profiling (Loop::profile): control steps (with the
   // log), their log alone, the physics periods, the forward dynamics calls alone
   bool profiling = false;
@@ -276,7 +294,7 @@ struct Loop::Impl {
       integrator = Integrator::kEuler;
     else
       throw std::invalid_argument("unknown integrator '" + spec.integrator + "'");
-    if (spec.steps < 0 || spec.substeps < 1 || !(spec.dt > 0))
+    if (spec.steps < 0 || spec.substeps < 1 || !(spec.dt > 0) || spec.log_every < 1)
       throw std::invalid_argument("bad timing");
     long tdim = 0;
     for (const auto& t : spec.tasks) {
@@ -339,9 +357,9 @@ struct Loop::Impl {
     if (spec.body_joint < 0 || spec.body_joint >= model.njoints)
       throw std::invalid_argument("body_joint out of range");
     // buffers
-    for (auto* b : {&q, &q0, &q_start, &qm, &qs, &qt}) b->setZero(nq);
+    for (auto* b : {&q, &q0, &q_start, &qm, &qs, &qt, &q_prev}) b->setZero(nq);
     for (auto& b : stage_q) b.setZero(nq);
-    for (auto* b : {&v, &v_start, &vm, &noise, &force_out, &qdd_out, &applied_force, &dq, &theta,
+    for (auto* b : {&v, &v_start, &v_prev, &vm, &noise, &force_out, &qdd_out, &applied_force, &dq, &theta,
                     &vel, &s0, &s1, &k2, &k3, &k4})
       b->setZero(nv);
     for (auto& r : rates) r.setZero(nv);
@@ -571,9 +589,11 @@ struct Loop::Impl {
     }
   }
 
-  /// Records row k (Simulator._log): the plant's frames, references, body, momentum, energy.
-  void log_row(long row, double t) {
+  /// The sample at t (Simulator._log): the watched errors and the energy, and when
+  /// ``keep`` the log's next row (the plant's frames, references, body, momentum, energy).
+  void sample(double t, bool keep) {
     const LoopArrays& a = arrays;
+    const long row = logged;
     pinocchio::framesForwardKinematics(model, log_data, q);
     const long nmon = static_cast<long>(spec.monitors.size());
     size_t e = 0;
@@ -582,30 +602,37 @@ struct Loop::Impl {
       const auto& placement = log_data.oMf[static_cast<size_t>(mon.frame)];
       const long base = (row * nmon + i) * 3;
       const Vec3 p = placement.translation();
-      const Vec3 rot = pinocchio::log3(placement.rotation());
-      for (int c = 0; c < 3; ++c) {
-        a.position[base + c] = p[c];
-        a.rotation[base + c] = rot[c];
+      if (keep) {
+        const Vec3 rot = pinocchio::log3(placement.rotation());
+        for (int c = 0; c < 3; ++c) {
+          a.position[base + c] = p[c];
+          a.rotation[base + c] = rot[c];
+        }
       }
       if (mon.reference < 0) {
-        for (int c = 0; c < 3; ++c) a.reference_position[base + c] = a.reference_rotation[base + c] = kNaN;
+        if (keep)
+          for (int c = 0; c < 3; ++c)
+            a.reference_position[base + c] = a.reference_rotation[base + c] = kNaN;
         continue;
       }
       const Sample& ref = samples[static_cast<size_t>(mon.reference)];
       double sq[3] = {0.0, 0.0, 0.0};
-      for (int c = 0; c < 3; ++c) a.reference_position[base + c] = kNaN;
+      if (keep)
+        for (int c = 0; c < 3; ++c) a.reference_position[base + c] = kNaN;
       for (long ax : mon.axes) {
-        a.reference_position[base + ax] = ref.position[ax];
+        if (keep) a.reference_position[base + ax] = ref.position[ax];
         sq[ax] = p[ax] - ref.position[ax];
       }
       errors[e++] = mon.axes.size() == 3 ? std::hypot(sq[0], sq[1], sq[2])
                                          : std::hypot(sq[mon.axes[0]],
                                                       mon.axes.size() > 1 ? sq[mon.axes[1]] : 0.0);
-      if (ref.has_rotation) {
-        const Vec3 rr = pinocchio::log3(ref.rotation);
-        for (int c = 0; c < 3; ++c) a.reference_rotation[base + c] = rr[c];
-      } else {
-        for (int c = 0; c < 3; ++c) a.reference_rotation[base + c] = kNaN;
+      if (keep) {
+        if (ref.has_rotation) {
+          const Vec3 rr = pinocchio::log3(ref.rotation);
+          for (int c = 0; c < 3; ++c) a.reference_rotation[base + c] = rr[c];
+        } else {
+          for (int c = 0; c < 3; ++c) a.reference_rotation[base + c] = kNaN;
+        }
       }
       if (mon.watch_rotation) {
         if (!ref.has_rotation) {
@@ -617,6 +644,16 @@ struct Loop::Impl {
         }
       }
     }
+    const double kinetic = pinocchio::computeKineticEnergy(model, log_data, q, v);
+    energy = kinetic + pinocchio::computePotentialEnergy(model, log_data, q);
+    potential = 0.0;  // JointDisturbance.potential
+    if (spec.spring != 0.0) {
+      pinocchio::difference(model, q0, q, dq);
+      double sum = 0.0;
+      for (Index i = 0; i < nj; ++i) sum += spec.disturbance_mask[i] * (dq[nb + i] * dq[nb + i]);
+      potential = 0.5 * spec.spring * sum;
+    }
+    if (!keep) return;
     const auto& body = log_data.oMi[static_cast<size_t>(spec.body_joint)];
     const Vec3 bp = body.translation();
     const Vec3 br = pinocchio::log3(body.rotation());
@@ -631,18 +668,9 @@ struct Loop::Impl {
     Eigen::Map<Vector>(a.tau_commanded + row * nj, nj) = commanded;
     const auto& hg = pinocchio::computeCentroidalMomentum(model, log_data, q, v);
     Eigen::Map<Eigen::Matrix<double, 6, 1>>(a.momentum + row * 6) = hg.toVector();
-    const double kinetic = pinocchio::computeKineticEnergy(model, log_data, q, v);
-    a.energy[row] = kinetic + pinocchio::computePotentialEnergy(model, log_data, q);
+    a.energy[row] = energy;
     a.work[row] = work;
-    double potential = 0.0;  // JointDisturbance.potential
-    if (spec.spring != 0.0) {
-      pinocchio::difference(model, q0, q, dq);
-      double sum = 0.0;
-      for (Index i = 0; i < nj; ++i) sum += spec.disturbance_mask[i] * (dq[nb + i] * dq[nb + i]);
-      potential = 0.5 * spec.spring * sum;
-    }
-    a.potential[row] = potential;
-    if (!errors.empty()) std::copy(errors.begin(), errors.end(), a.errors + row * errors.size());
+    ++logged;
   }
 
   double body_rate(const Vector& x) const {
@@ -703,10 +731,11 @@ struct Loop::Impl {
     if (spec.torque_limit > 0) tau = tau.cwiseMax(-spec.torque_limit).cwiseMin(spec.torque_limit);
     Clock::time_point t0;
     if (profiling) t0 = Clock::now();
-    log_row(row, t);
+    const bool keep = row % spec.log_every == 0 || row == spec.steps;
+    if (keep && logged >= capacity) return LoopEvent::kFull;
+    sample(t, keep);
     if (profiling) timers[1] += since(t0);
-    if (divergence && divergence->update(t, errors.data(), arrays.energy[row] + arrays.potential[row],
-                                         work))
+    if (divergence && divergence->update(t, errors.data(), energy + potential, work))
       return LoopEvent::kDivergence;
     return LoopEvent::kNone;
   }
@@ -717,6 +746,7 @@ struct Loop::Impl {
       const double t = static_cast<double>(k) / spec.control_rate;
       // the pending torque of the step's start, to hand back if it stops here
       const bool had_pending = has_pending;
+      const long logged_before = logged;  // a step handed over is logged by the Python loop
       pending_before = pending;
       Clock::time_point t0;
       if (profiling) t0 = Clock::now();
@@ -725,6 +755,7 @@ struct Loop::Impl {
       if (event != LoopEvent::kNone) {
         has_pending = had_pending;
         pending = pending_before;
+        logged = logged_before;
         return event;
       }
       if (k == spec.steps) {
@@ -746,11 +777,14 @@ struct Loop::Impl {
         v = v_start;
         has_pending = had_pending;
         pending = pending_before;
+        logged = logged_before;
         return LoopEvent::kNotFinite;
       }
       pinocchio::difference(model, q_start, q, dq);  // the held torque's exact work
       work += tau.dot(dq.tail(nj));
       if (profiling) timers[2] += since(t0);
+      q_prev = q_start;
+      v_prev = v_start;
       ++k;
     }
     return LoopEvent::kNone;
@@ -779,7 +813,7 @@ std::vector<double> Loop::timings() const {
 }
 
 void Loop::start(const double* q0, const double* v0, const LoopArrays& arrays,
-                 double watch_condition) {
+                 double watch_condition, long capacity) {
   Impl& s = *impl_;
   s.watch_condition = watch_condition;
   if (arrays.tables.size() < s.spec.references.size()) {
@@ -794,6 +828,8 @@ void Loop::start(const double* q0, const double* v0, const LoopArrays& arrays,
   s.q0 = s.q;
   s.k = 0;
   s.work = 0.0;
+  s.logged = 0;
+  s.capacity = capacity;
   s.has_pending = false;
   s.pending.setZero();
   s.divergence = s.spec.divergence ? std::make_unique<Divergence>(s.spec) : nullptr;
@@ -806,6 +842,17 @@ void Loop::state(double* q, double* v, double* work) const {
   Eigen::Map<Vector>(q, impl_->nq) = impl_->q;
   Eigen::Map<Vector>(v, impl_->nv) = impl_->v;
   *work = impl_->work;
+}
+
+long Loop::logged() const { return impl_->logged; }
+
+void Loop::previous(double* q, double* v) const {
+  Eigen::Map<Vector>(q, impl_->nq) = impl_->q_prev;
+  Eigen::Map<Vector>(v, impl_->nv) = impl_->v_prev;
+}
+
+std::vector<double> Loop::watch_state() const {
+  return impl_->divergence ? impl_->divergence->state() : std::vector<double>{};
 }
 
 bool Loop::pending(double* tau) const {

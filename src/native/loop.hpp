@@ -81,6 +81,7 @@ struct LoopSpec {
   // joint springs and friction (JointDisturbance)
   double spring = 0.0, viscous = 0.0, coulomb = 0.0;
   std::vector<double> disturbance_mask;  ///< per joint (v index - body_nv)
+  long log_every = 1;  ///< log every this many control samples, and the last
   // actuators
   double torque_limit = -1.0;  ///< <= 0: none
   bool delay = false;
@@ -105,15 +106,14 @@ struct LoopSpec {
   bool energy = true;
 };
 
-/// Where a run writes its log (row-major arrays of steps + 1 rows, owned by Python).
+/// Where a run writes its log (row-major arrays of ``capacity`` rows, owned by Python;
+/// the sensor's draws and the tables have steps + 1 rows).
 struct LoopArrays {
   double *t = nullptr, *q = nullptr, *v = nullptr, *tau = nullptr, *tau_commanded = nullptr;
   double *position = nullptr, *rotation = nullptr, *reference_position = nullptr,
          *reference_rotation = nullptr;
   double *body_position = nullptr, *body_rotation = nullptr, *momentum = nullptr;
   double *energy = nullptr, *work = nullptr;
-  double *errors = nullptr;     ///< the watched tracking quantities
-  double *potential = nullptr;  ///< the joint springs' energy
   const double* draws = nullptr;  ///< (steps + 1) x draws standard normals
   std::vector<const double*> tables;
 };
@@ -126,6 +126,7 @@ enum class LoopEvent : int {
   kSpeed = 3,       ///< a joint or the body over its speed limit
   kDivergence = 4,  ///< the divergence criterion
   kNotFinite = 5,   ///< the state is no longer finite after the period
+  kFull = 6,        ///< the log's arrays are full (a step that logs is next)
 };
 
 /// The forward dynamics of tree.hpp at one state (false: a joint it does not know).
@@ -155,9 +156,10 @@ class Loop {
   const LoopSpec& spec() const;
 
   /// Starts a run at (q0, v0) (the joint springs' rest angles too), logging into arrays;
-  /// ``watch_condition`` is the run watch's condition threshold (< 0: none).
+  /// ``watch_condition`` is the run watch's condition threshold (< 0: none); the arrays
+  /// have room for ``capacity`` rows.
   void start(const double* q0, const double* v0, const LoopArrays& arrays,
-             double watch_condition);
+             double watch_condition, long capacity);
   /// Runs control steps until step ``until`` (exclusive) or an event.
   LoopEvent advance(long until);
   /// The next control step (steps + 1 when the run is complete).
@@ -166,6 +168,12 @@ class Loop {
   void state(double* q, double* v, double* work) const;
   /// The delayed torque waiting at the start of next() (false: none).
   bool pending(double* tau) const;
+  /// Rows of the log written so far.
+  long logged() const;
+  /// The state at the start of the step before next() (the sensor's last input).
+  void previous(double* q, double* v) const;
+  /// The divergence criterion's state (see Divergence::state in loop.cpp; empty: none).
+  std::vector<double> watch_state() const;
   /// The compiled step this loop calls.
   Step& step();
   /// Times the parts of the run from now on (on) or not (the benchmarks), timers reset.
