@@ -275,8 +275,40 @@ def test_the_progress_callback_sees_the_same_last_time():
         Simulator(setup.plant, setup.tracker.step, setup.monitors, backend=backend).run(
             setup.q0, setup.v0, SimulationSettings(1.0, 1000.0, 60.0), progress=times.append)
         seen[backend] = times
-    assert seen["native"][-1] == seen["python"][-1] == pytest.approx(59 / 60)
+    assert seen["native"][-1] == seen["python"][-1] == pytest.approx(1.0)  # the time reached
     assert set(seen["native"]) <= set(seen["python"])
+
+
+@pytest.mark.parametrize("every", [1, 7])
+def test_a_log_of_every_nth_sample(every):
+    """log_every: the same rows, and the same stop, in both loops."""
+    imp = Imperfections(position_noise=1e-3, seed=2)
+    setup = scenario("endpoint").build("planar-two-arm", "full", imp, paper_pd())
+    settings = SimulationSettings(2.0, 1000.0, 60.0, log_every=every)
+    python, compiled = both(setup, imp, settings)
+    assert len(python.t) == 120 // every + (1 if 120 % every else 0) + 1
+    assert_same_logs(python, compiled)
+    paper = ffct.catalog.load("planar-two-arm")
+    model = paper.model.copy()
+    model.velocityLimit[:] = np.inf
+    robot = ffct.Robot(model, "planar", endpoints=paper.endpoints)
+    setup = scenario("endpoint").build(robot, "full", imp, paper_pd())
+    err = stops(lambda b: Simulator(setup.plant, setup.tracker.step, setup.monitors, imp,
+                                    backend=b),
+                SimulationSettings(10.0, 1000.0, 10.0, log_every=every),
+                start=(setup.q0, setup.v0))
+    assert 0.0 <= err.time - err.log.t[-1] <= every / 10.0 + 1e-9  # the last row logged
+
+
+def test_a_log_too_large_for_memory_stays_on_python():
+    setup = scenario("endpoint").build("spacecraft-dual-7dof", "full", Imperfections(),
+                                       paper_pd())
+    sim = Simulator(setup.plant, setup.tracker.step, setup.monitors)
+    loop, note = sim._loop_choice(None, SimulationSettings(3e4, 1000.0, 60.0))
+    assert loop == "python"
+    assert note.startswith("its log (") and "spooled to disk by the Python loop" in note
+    assert sim._loop_choice(None, SimulationSettings(3e4, 1000.0, 60.0, log_every=100))[0] == \
+        "compiled"
 
 
 @pytest.mark.parametrize("robot,controller", list(itertools.islice(ENDPOINT, 0, None, 3)))

@@ -91,7 +91,7 @@ inline double pw(double x, double n) { return std::pow(x, n); }
 class Divergence {
  public:
   explicit Divergence(const LoopSpec& s)
-      : s_(s), n_(static_cast<Index>(s.floors.size())), current_(Vector::Zero(n_)),
+      : s_(&s), n_(static_cast<Index>(s.floors.size())), current_(Vector::Zero(n_)),
         envelope_(Vector::Zero(n_)), from_(Vector::Zero(n_)), streak_(n_, 0) {}
 
   /// The state DivergenceWatch keeps (checks.py), to hand over: per quantity current,
@@ -116,7 +116,7 @@ class Divergence {
       if (e > current_[i]) current_[i] = e;
     }
     if (!std::isfinite(energy)) return true;
-    if (s_.energy) {
+    if (s_->energy) {
       if (!has_e0_) {
         e0_ = energy;
         has_e0_ = true;
@@ -127,22 +127,22 @@ class Divergence {
       spread_ = std::max(spread_, std::abs(energy - e0_));
       const double excess = energy - e0_ - work;
       const double scale = peak_ + spread_ + gross_;
-      if (excess > s_.energy_tolerance * scale && excess > s_.energy_floor) return true;
+      if (excess > s_->energy_tolerance * scale && excess > s_->energy_floor) return true;
     }
     if (!n_) return false;
-    if (++count_ < s_.samples) return false;
+    if (++count_ < s_->samples) return false;
     count_ = 0;
     bool found = false;
-    const bool counts = t >= s_.start - 1e-9;
+    const bool counts = t >= s_->start - 1e-9;
     for (Index i = 0; i < n_; ++i) {
       const double cur = current_[i], env = envelope_[i];
-      if (counts && env > 0 && cur >= s_.growth * env) {
+      if (counts && env > 0 && cur >= s_->growth * env) {
         if (streak_[i] == 0) from_[i] = env;
         ++streak_[i];
       } else {
         streak_[i] = 0;
       }
-      if (streak_[i] >= s_.windows && cur >= s_.floors[i]) found = true;
+      if (streak_[i] >= s_->windows && cur >= s_->floors[i]) found = true;
       envelope_[i] = std::max(env, cur);
       current_[i] = 0.0;
     }
@@ -150,7 +150,7 @@ class Divergence {
   }
 
  private:
-  const LoopSpec& s_;
+  const LoopSpec* s_;
   Index n_;
   Vector current_, envelope_, from_;
   std::vector<long> streak_;
@@ -246,6 +246,7 @@ struct Loop::Impl {
   bool has_pending = false;
   Vector pending, pending_before, result_tau, tau, commanded;
   std::unique_ptr<Divergence> divergence;
+  std::unique_ptr<Divergence> divergence_before;  // its state at the start of the step
   // buffers
   Vector qm, vm, noise, desired, force_out, qdd_out, applied_force, dq, rates[5], stage_q[3],
       theta, vel, s0, s1, qs, qt, k2, k3, k4;
@@ -748,6 +749,7 @@ struct Loop::Impl {
       const bool had_pending = has_pending;
       const long logged_before = logged;  // a step handed over is logged by the Python loop
       pending_before = pending;
+      if (divergence) *divergence_before = *divergence;
       Clock::time_point t0;
       if (profiling) t0 = Clock::now();
       const LoopEvent event = control_step(k, t);
@@ -756,6 +758,7 @@ struct Loop::Impl {
         has_pending = had_pending;
         pending = pending_before;
         logged = logged_before;
+        if (divergence) *divergence = *divergence_before;
         return event;
       }
       if (k == spec.steps) {
@@ -778,6 +781,7 @@ struct Loop::Impl {
         has_pending = had_pending;
         pending = pending_before;
         logged = logged_before;
+        if (divergence) *divergence = *divergence_before;
         return LoopEvent::kNotFinite;
       }
       pinocchio::difference(model, q_start, q, dq);  // the held torque's exact work
@@ -833,6 +837,7 @@ void Loop::start(const double* q0, const double* v0, const LoopArrays& arrays,
   s.has_pending = false;
   s.pending.setZero();
   s.divergence = s.spec.divergence ? std::make_unique<Divergence>(s.spec) : nullptr;
+  s.divergence_before = s.spec.divergence ? std::make_unique<Divergence>(s.spec) : nullptr;
 }
 
 LoopEvent Loop::advance(long until) { return impl_->advance(until); }
