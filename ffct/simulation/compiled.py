@@ -19,9 +19,10 @@ condition threshold and speed limits, the divergence criterion, a state no longe
 finite after the period) and hands the run over with the state at the start of that
 step: :meth:`CompiledRun.handover` gives the Python loop the rows logged so far, the
 divergence criterion's state and the sensor's generator rewound, and the Python loop
-redoes the step and raises its error (or carries on to the end). A run whose control law, controller, plant or
-references the compiled loop does not know runs on Python (:func:`unsupported_reason`
-says why; ``Simulator(backend=...)``).
+redoes the step and raises its error (or carries on to the end). A run whose control
+law, controller, plant or references the compiled loop does not know runs on Python
+(:func:`unsupported_reason` says why; ``Simulator(backend=...)``), and so does a run
+whose log is too large for memory (the Python loop spools it to disk).
 """
 
 from __future__ import annotations
