@@ -33,6 +33,8 @@ test: $(STAMP)
 # one BLAS thread: the baselines' numpy solves must not spin a second thread on 2 cores
 bench: $(STAMP)
 	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/ffct bench --out benchmarks/results
+	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/python benchmarks/bench_loop.py \
+		--out benchmarks/results/loop.json
 
 # the wheel, installed in a fresh virtual environment outside the checkout (.ci/wheel-test)
 wheel-test: $(STAMP)
