@@ -41,7 +41,7 @@ from ffct.robot.inertia import make_inertia
 from ffct.simulation.imperfections import PRESETS, Imperfections
 
 __all__ = ["NOISE", "ClosedLoopMonteCarlo", "closed_loop_monte_carlo", "draw_link_factors",
-           "perturbed_links"]
+           "perturbed_links", "run_samples"]
 
 #: Sensing noise of every run (the ``noise`` preset; the seed is the sample's).
 NOISE: Imperfections = PRESETS["noise"]
@@ -118,25 +118,38 @@ def _experiment(robot: str | Robot) -> tuple[EndpointExperiment, object, object]
     return cache[key][1:]
 
 
+def run_samples(robot: str | Robot, mass_factors: np.ndarray, inertia_factors: np.ndarray,
+                seeds: np.ndarray, *, duration: float = 5.0,
+                noise: Imperfections = NOISE) -> np.ndarray:
+    """The :data:`COLUMNS` of given samples [m], (p, 5): what a worker computes.
+
+    Recomputes any rows of a :class:`ClosedLoopMonteCarlo` from its recorded factors and
+    seeds (``mc.mass_factors[i]``, ...), wherever they ran. The experiment and the exact
+    controllers are built once per thread and reused.
+    """
+    experiment, full, simplified = _experiment(robot)
+    truth = experiment.truth
+    out = np.empty((len(seeds), len(COLUMNS)))
+    for k, seed in enumerate(seeds):
+        imp = replace(noise, seed=int(seed))
+        model = perturbed_links(truth, mass_factors[k], inertia_factors[k])
+        perturbed = experiment.controller(named_controller("full"), model)
+        a = experiment.run(full, duration=duration, imperfections=imp)
+        b = experiment.run(simplified, duration=duration, imperfections=imp)
+        c = experiment.run(perturbed, duration=duration, imperfections=imp)
+        out[k] = (a.max_error(), b.max_error(), c.max_error(), trajectory_deviation(b, a),
+                  trajectory_deviation(c, a))
+    return out
+
+
 def _run_chunk(item: _Chunk, robot: Robot | None = None) -> np.ndarray:
     """(p, 5): the :data:`COLUMNS` of each sample of a chunk [m].
 
     ``robot`` is the study's robot when it is not a catalog name (sent to each worker
     once); otherwise the worker loads ``item.robot`` by name.
     """
-    experiment, full, simplified = _experiment(item.robot if robot is None else robot)
-    truth = experiment.truth
-    out = np.empty((len(item.indices), len(COLUMNS)))
-    for k, seed in enumerate(item.seeds):
-        imp = replace(item.noise, seed=int(seed))
-        model = perturbed_links(truth, item.mass[k], item.inertia[k])
-        perturbed = experiment.controller(named_controller("full"), model)
-        a = experiment.run(full, duration=item.duration, imperfections=imp)
-        b = experiment.run(simplified, duration=item.duration, imperfections=imp)
-        c = experiment.run(perturbed, duration=item.duration, imperfections=imp)
-        out[k] = (a.max_error(), b.max_error(), c.max_error(), trajectory_deviation(b, a),
-                  trajectory_deviation(c, a))
-    return out
+    return run_samples(item.robot if robot is None else robot, item.mass, item.inertia,
+                       np.asarray(item.seeds), duration=item.duration, noise=item.noise)
 
 
 @dataclass(frozen=True, eq=False)

@@ -347,10 +347,14 @@ def _simulate(args: argparse.Namespace) -> int:
                                               + "\n", encoding="utf-8")
         written.update()
     print(_metrics_table(results))
+    loop = first.log.meta.get("loop", "python")
     print(f"real-time factor {first.metrics.real_time_factor:.1f}x "
-          f"({first.metrics.wall_time:.2f} s for {args.duration:g} s simulated); momentum "
-          f"drift {first.metrics.momentum_drift[0]:.2e} kg m/s, "
+          f"({first.metrics.wall_time:.2f} s for {args.duration:g} s simulated, {loop} loop); "
+          f"momentum drift {first.metrics.momentum_drift[0]:.2e} kg m/s, "
           f"{first.metrics.momentum_drift[1]:.2e} kg m^2/s")
+    notes = {str(r.log.meta.get("loop_note", "")) for r in results.values()} - {""}
+    for note in sorted(notes):  # why a run was not (or not only) on the compiled loop
+        print(f"simulation loop: Python for part or all of a run: {note}")
     for name, failure in failed.items():
         print(f"\n{name}: {failure['message']}\n  => the simplified controller does not work "
               "on this robot as it is: the paper's claim does NOT hold here")
