@@ -21,6 +21,7 @@ nav:
   - Controllers: controllers.md
   - Cooperative manipulation: cooperative.md
   - Simulation: simulation.md
+  - Fast simulations and studies: studies.md
   - Output folders and long runs: outputs.md
   - Visualization: visualization.md
   - ffct with MuJoCo and Basilisk: mujoco-basilisk.md
