@@ -11,7 +11,8 @@ serial run of the first samples. On a cluster of several machines pass
 catalog name on each worker (pass a ``Robot`` instead and it is sent to each worker once,
 ``client.scatter``).
 
-Needs the ``dask`` extra (``pip install 'ffct[dask]'``).
+Needs the ``dask`` and ``plot`` extras (``pip install 'ffct[dask,plot]'``). The CSV and
+the distributions' plot go into ``--out`` (default: a new temporary folder).
 
 Run: ``python dask_monte_carlo.py [--samples N] [--workers W] [--out DIR]``.
 """
@@ -27,6 +28,7 @@ from pathlib import Path
 import numpy as np
 from dask.distributed import Client, LocalCluster
 
+from ffct.analysis.charts import plot_monte_carlo_distributions
 from ffct.analysis.closed_loop_mc import closed_loop_monte_carlo, run_samples
 
 
@@ -38,7 +40,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--check", type=int, default=4,
                         help="first samples recomputed serially and compared")
     parser.add_argument("--out", type=Path, default=None,
-                        help="output folder for the CSV (default: a new temporary folder)")
+                        help="output folder (default: a new temporary folder)")
     args = parser.parse_args(argv)
     out = args.out or Path(tempfile.mkdtemp(prefix="ffct-mc-"))
     out.mkdir(parents=True, exist_ok=True)
@@ -62,7 +64,9 @@ def main(argv: list[str] | None = None) -> None:
     print(f"the first {check} rows equal the serial computation's, bit for bit")
     print(f"simplification smaller than the mass error in {mc.simplification_smaller} of "
           f"{len(mc)} samples")
-    print("wrote", mc.to_csv(out / "closed_loop_monte_carlo.csv"))
+    csv = mc.to_csv(out / "closed_loop_monte_carlo.csv")
+    png = plot_monte_carlo_distributions(out / "closed_loop_monte_carlo.png", mc)
+    print("wrote", csv, "and", png)
 
 
 if __name__ == "__main__":

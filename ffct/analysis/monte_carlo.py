@@ -135,11 +135,12 @@ def _run(item: tuple[OpenLoopSetup, np.ndarray, np.ndarray]) -> np.ndarray:
     m = len(setup.labels)
     out = np.full((3, len(qs), m, m), np.nan)
     robot, tasks = setup.robot, list(setup.tasks)
+    # the plant and the controller on the exact model serve every sample of the chunk
+    plant = setup.plant(robot)
+    simp = make_controller(setup.controller, robot, tasks, **setup.options)
     for k, (q, fac) in enumerate(zip(qs, factors, strict=True)):
         model = perturbed_robot(robot, fac)
-        plant = setup.plant(robot)
         try:
-            simp = make_controller(setup.controller, robot, tasks, **setup.options)
             full = make_controller("full", model, tasks)
             both = make_controller(setup.controller, model, tasks, **setup.options)
             for i, ctrl in enumerate((simp, full, both)):
