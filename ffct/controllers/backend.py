@@ -44,6 +44,7 @@ class NativeBackend:
         state = self.__dict__.copy()
         state["_step"] = None  # rebuilt where the controller is unpickled
         state.pop("_thread_steps", None)  # compute_many's copies of the step
+        state.pop("_watch_step", None)  # the compiled loop's condition-estimating step
         return state
 
     def __setstate__(self, state: dict) -> None:

@@ -287,6 +287,7 @@ class CompiledRun:
         self.spec = spec
         self._kind, self._plant = kind, plant
         self._step_object = ctrl._step.__self__ if step is None else step
+        self._own_step = step is None  # a thread's copy gets its own watch step too
         self._loop: Any = None
         self._watch_step: Any = None
 
@@ -307,10 +308,16 @@ class CompiledRun:
         """
         from ffct import _native
 
-        if self._watch_step is None:
-            spec = _native.spec_for(self.controller)
-            spec.cond_limit = 0.5
-            self._watch_step = _native.NativeStep(self.controller.model, spec).model_check
+        if self._watch_step is None:  # kept with the controller for its next runs
+            ctrl = self.controller
+            cached = getattr(ctrl, "_watch_step", None) if self._own_step else None
+            if cached is None:
+                spec = _native.spec_for(ctrl)
+                spec.cond_limit = 0.5
+                cached = _native.NativeStep(ctrl.model, spec).model_check
+                if self._own_step:
+                    ctrl._watch_step = cached
+            self._watch_step = cached
         return self._watch_step
 
     def arrays(self) -> dict[str, np.ndarray]:
