@@ -205,8 +205,10 @@ def monte_carlo_speed(samples: int = 40, jobs: tuple[int, ...] = (1, 2),
     """Samples per second of the closed-loop Monte Carlo on each number of processes.
 
     Returns:
-        ``{"samples", "robot", "per_jobs": {jobs: {"wall_s", "samples_per_s",
-        "projected_1000_s"}}, "load_average": [...]}``.
+        ``{"samples", "robot", "per_jobs": {jobs: {"wall_s", "cpu_s", "samples_per_s",
+        "projected_1000_s", "cpu_per_sample_s"}}, "load_average": [...]}``: the CPU time
+        (this process and its worker processes) tells how far a shared machine's load
+        stretched the wall time.
     """
     from ffct.analysis.closed_loop_mc import closed_loop_monte_carlo
 
@@ -214,15 +216,19 @@ def monte_carlo_speed(samples: int = 40, jobs: tuple[int, ...] = (1, 2),
     load0 = _load()
     closed_loop_monte_carlo(robot, 2, chunk_size=1)  # warm: the modules and the caches
     for n in jobs:
-        walls = []
+        walls, cpus = [], []
         for _ in range(rounds):
-            t0 = time.perf_counter()
+            c0, t0 = os.times(), time.perf_counter()
             closed_loop_monte_carlo(robot, samples, executor=n,
                                     chunk_size=max(1, samples // (4 * n)))
             walls.append(time.perf_counter() - t0)
-        wall = statistics.median(walls)
-        out[str(n)] = {"wall_s": wall, "samples_per_s": samples / wall,
-                       "projected_1000_s": 1000.0 * wall / samples}
+            c1 = os.times()  # this process and its finished worker processes
+            cpus.append(sum(getattr(c1, f) - getattr(c0, f) for f in
+                            ("user", "system", "children_user", "children_system")))
+        wall, cpu = statistics.median(walls), statistics.median(cpus)
+        out[str(n)] = {"wall_s": wall, "cpu_s": cpu, "samples_per_s": samples / wall,
+                       "projected_1000_s": 1000.0 * wall / samples,
+                       "cpu_per_sample_s": cpu / samples}
     return {"samples": samples, "robot": robot, "duration_s": 5.0, "runs_per_sample": 3,
             "per_jobs": out, "load_average": [load0, _load()]}
 

@@ -6,29 +6,8 @@
 // the same order of operations where it is cheap to keep, so that the logs agree to
 // round-off.
 //
-// Boost.Python reads the Python side's pin.Model, RigidConstraintModel and
-// ProximalSettings; the MPL preamble is step.cpp's (see there).
-// clang-format off
-#include <boost/mpl/plus.hpp>
-#include <boost/mpl/minus.hpp>
-#include <boost/mpl/times.hpp>
-#include <boost/mpl/divides.hpp>
-#include <boost/mpl/modulus.hpp>
-#include <boost/mpl/negate.hpp>
-#include <boost/mpl/equal_to.hpp>
-#include <boost/mpl/not_equal_to.hpp>
-#include <boost/mpl/less.hpp>
-#include <boost/mpl/greater.hpp>
-#include <boost/mpl/less_equal.hpp>
-#include <boost/mpl/greater_equal.hpp>
-#include <boost/mpl/bitand.hpp>
-#include <boost/mpl/bitor.hpp>
-#include <boost/mpl/bitxor.hpp>
-#include <boost/mpl/shift_left.hpp>
-#include <boost/mpl/shift_right.hpp>
-// clang-format on
-#include <boost/python/extract.hpp>
-
+// The Python side's pin.Model, RigidConstraintModel and ProximalSettings are read by
+// model.cpp (the one unit with Boost.Python).
 #include "loop.hpp"
 
 #include <pinocchio/algorithm/aba.hpp>
@@ -48,6 +27,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "model.hpp"
 #include "step.hpp"
 #include "tree.hpp"
 
@@ -67,15 +47,6 @@ using ConstraintDatas = PINOCCHIO_STD_VECTOR_WITH_EIGEN_ALLOCATOR(pinocchio::Rig
 
 constexpr double kPi = 3.141592653589793;
 constexpr auto kLWA = pinocchio::LOCAL_WORLD_ALIGNED;
-
-template <class T>
-const T& extracted(PyObject* obj, const char* what) {
-  boost::python::extract<const T&> value(obj);
-  if (!value.check())
-    throw std::invalid_argument(std::string("expected a ") + what +
-                                " (the same pin as ffct was built against)");
-  return value();
-}
 
 /// A reference sample (ReferenceSample): rotation present when has_rotation.
 struct Sample {
@@ -258,8 +229,8 @@ struct Loop::Impl {
 
   Impl(PyObject* plant_model, PyObject* controller_model, Step& s, const LoopSpec& ls,
        PyObject* constraint, PyObject* prox_settings, Step* watch)
-      : spec(ls), model(extracted<Model>(plant_model, "pinocchio.Model")),
-        cmodel(extracted<Model>(controller_model, "pinocchio.Model")), data(model),
+      : spec(ls), model(python_model(plant_model)),
+        cmodel(python_model(controller_model)), data(model),
         log_data(model), cdata(cmodel), step(s), watch_step(watch) {
     nq = model.nq;
     nv = model.nv;
@@ -278,9 +249,9 @@ struct Loop::Impl {
       if (!constraint || !prox_settings)
         throw std::invalid_argument("a closed-chain plant needs its constraint and settings");
       constraints.push_back(
-          extracted<pinocchio::RigidConstraintModel>(constraint, "pinocchio.RigidConstraintModel"));
+          python_constraint(constraint));
       constraint_datas.push_back(pinocchio::RigidConstraintData(constraints.back()));
-      prox = extracted<pinocchio::ProximalSettings>(prox_settings, "pinocchio.ProximalSettings");
+      prox = python_proximal_settings(prox_settings);
       pinocchio::initConstraintDynamics(model, data, constraints, constraint_datas);
     } else if (spec.plant != "free-floating") {
       throw std::invalid_argument("unknown plant '" + spec.plant + "'");
@@ -867,7 +838,7 @@ bool Loop::pending(double* tau) const {
 
 bool tree_aba(PyObject* model, const double* q, const double* v, const double* tau,
               double* qdd) {
-  const Model& m = extracted<Model>(model, "pinocchio.Model");
+  const Model& m = python_model(model);
   auto tree = make_tree(m);
   if (!tree) return false;
   tree->aba(q, v, tau, qdd);
@@ -876,7 +847,7 @@ bool tree_aba(PyObject* model, const double* q, const double* v, const double* t
 
 double time_forward_dynamics(PyObject* model, const double* q, const double* v,
                              const double* tau, long n, bool use_tree) {
-  const Model& m = extracted<Model>(model, "pinocchio.Model");
+  const Model& m = python_model(model);
   auto tree = use_tree ? make_tree(m) : nullptr;
   if (use_tree && !tree) throw std::invalid_argument("the tree kernel does not know a joint");
   Data data(m);

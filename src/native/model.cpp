@@ -26,6 +26,8 @@
 
 #include "model.hpp"
 
+#include <pinocchio/algorithm/contact-info.hpp>
+#include <pinocchio/algorithm/proximal.hpp>
 #include <pinocchio/multibody.hpp>
 
 #include <stdexcept>
@@ -38,6 +40,18 @@ const pinocchio::Model& python_model(PyObject* obj) {
     throw std::invalid_argument("expected a pinocchio.Model (the same pin as ffct was built "
                                 "against, " FFCT_PINOCCHIO_VERSION ")");
   return model();
+}
+
+const pinocchio::RigidConstraintModel& python_constraint(PyObject* obj) {
+  boost::python::extract<const pinocchio::RigidConstraintModel&> constraint(obj);
+  if (!constraint.check()) throw std::invalid_argument("expected a pinocchio.RigidConstraintModel");
+  return constraint();
+}
+
+const pinocchio::ProximalSettings& python_proximal_settings(PyObject* obj) {
+  boost::python::extract<const pinocchio::ProximalSettings&> settings(obj);
+  if (!settings.check()) throw std::invalid_argument("expected a pinocchio.ProximalSettings");
+  return settings();
 }
 
 }  // namespace ffct::native
