@@ -59,12 +59,14 @@ print(numpy.get_include())
   set(CMAKE_CXX_STANDARD 17)
   set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
-  # Three translation units include Pinocchio (model.cpp with Boost.Python, rows.cpp,
-  # step.cpp), each instantiating a part of it; the solvers need Eigen only and the
-  # bindings nanobind and numpy only.
+  # Four translation units include Pinocchio (model.cpp with Boost.Python, rows.cpp,
+  # step.cpp, and the closed loop's loop.cpp), each instantiating a part of it; the
+  # solvers and the loop's forward dynamics (tree.cpp) need Eigen only and the bindings
+  # (module.cpp, batch.cpp) nanobind and numpy only.
   nanobind_add_module(_native_ext NB_STATIC NOMINSIZE
     src/native/module.cpp src/native/step.cpp src/native/rows.cpp src/native/model.cpp
-    src/native/solve.cpp src/native/hub.cpp src/native/wrenches.cpp)
+    src/native/solve.cpp src/native/hub.cpp src/native/wrenches.cpp src/native/loop.cpp
+    src/native/batch.cpp src/native/tree.cpp)
   # With Ninja (scikit-build's generator), ffct's own translation units compile one at a
   # time (the Pinocchio ones take about 1.0-1.4 GB each) while nanobind's small ones use
   # the other job: the build's peak memory stays that of one unit (benchmarks/bench_build.py).

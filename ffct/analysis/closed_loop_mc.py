@@ -33,13 +33,14 @@ Samples are drawn up front from one seed and run in chunks on any
 from __future__ import annotations
 
 import csv
+import threading
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
-from ffct.analysis.experiments import named_controller, run_endpoint
+from ffct.analysis.experiments import EndpointExperiment, named_controller
 from ffct.catalog import load
 from ffct.errors import AnalysisError, InvalidMassError
 from ffct.executor import Progress, as_executor, chunk_progress
@@ -48,7 +49,7 @@ from ffct.robot.inertia import make_inertia
 from ffct.simulation.imperfections import PRESETS, Imperfections
 
 __all__ = ["NOISE", "ClosedLoopMonteCarlo", "closed_loop_monte_carlo", "draw_link_factors",
-           "draw_link_normals", "perturbed_links"]
+           "draw_link_normals", "perturbed_links", "run_samples"]
 
 #: Sensing noise of every run (the ``noise`` preset; the seed is the sample's).
 NOISE: Imperfections = PRESETS["noise"]
@@ -119,7 +120,7 @@ class _Chunk:
     swept: tuple[bool, ...] = ()  # per sample: simulated at every sigma (else the main one)
     main: float = 0.01
     simplified: Mapping[str, object] = field(default_factory=dict)
-    shared: tuple[np.ndarray, np.ndarray] | None = None  # error trajectories of A and B
+    runs_ab: tuple[np.ndarray, np.ndarray] | None = None  # error trajectories of A and B
 
 
 def _max(error: np.ndarray) -> float:
@@ -127,32 +128,82 @@ def _max(error: np.ndarray) -> float:
     return float(np.abs(error).max())
 
 
-def _run_chunk(item: _Chunk) -> np.ndarray:
+#: Each worker thread's experiment and exact-model controllers, by robot (and options of the
+#: simplified one): built once, reused by every chunk the thread runs (a controller is not
+#: shared between threads).
+_WORKER = threading.local()
+
+
+def _experiment(robot: str | Robot, simplified: Mapping[str, object] | None = None
+                ) -> tuple[EndpointExperiment, object, object]:
+    """The endpoint experiment on ``robot`` and its exact full and simplified controllers."""
+    cache = getattr(_WORKER, "cache", None)
+    if cache is None:
+        cache = _WORKER.cache = {}
+    options = dict(simplified or {})
+    key = (robot if isinstance(robot, str) else id(robot), repr(sorted(options.items())))
+    if key not in cache or (not isinstance(robot, str) and cache[key][0] is not robot):
+        experiment = EndpointExperiment(load(robot) if isinstance(robot, str) else robot)
+        cache[key] = (robot, experiment, experiment.controller(named_controller("full")),
+                      experiment.controller(named_controller("simplified", options)))
+    return cache[key][1:]
+
+
+def _errors(experiment: EndpointExperiment, controller: object, duration: float,
+            imperfections: Imperfections) -> np.ndarray:
+    """The circling endpoint's error trajectory of one run after settling [m]."""
+    return experiment.run(controller, duration=duration, imperfections=imperfections).error()
+
+
+def run_samples(robot: str | Robot, mass_factors: np.ndarray, inertia_factors: np.ndarray,
+                seeds: np.ndarray, *, duration: float = 5.0,
+                noise: Imperfections = NOISE) -> np.ndarray:
+    """The :data:`COLUMNS` of given samples [m], (p, 5): what a worker computes.
+
+    Recomputes any rows of a :class:`ClosedLoopMonteCarlo` from its recorded factors and
+    seeds (``mc.mass_factors[i]``, ...), wherever they ran. The experiment and the exact
+    controllers are built once per thread and reused.
+    """
+    experiment, full, simplified = _experiment(robot)
+    out = np.empty((len(seeds), len(COLUMNS)))
+    for k, seed in enumerate(seeds):
+        imp = replace(noise, seed=int(seed))
+        model = perturbed_links(experiment.truth, mass_factors[k], inertia_factors[k])
+        perturbed = experiment.controller(named_controller("full"), model)
+        ea = _errors(experiment, full, duration, imp)
+        eb = _errors(experiment, simplified, duration, imp)
+        ec = _errors(experiment, perturbed, duration, imp)
+        out[k] = _max(ea), _max(eb), _max(ec), _max(eb - ea), _max(ec - ea)
+    return out
+
+
+def _run_chunk(item: _Chunk, robot: Robot | None = None) -> np.ndarray:
     """(p, 3 + 2 K): per sample ``e_A, e_B, d(B, A)``, then ``e_C, d(C, A)`` per sigma [m].
 
-    NaN at the sigmas an unswept sample is not simulated at.
+    NaN at the sigmas an unswept sample is not simulated at. ``robot`` is the study's
+    robot when it is not a catalog name (sent to each worker once); otherwise the worker
+    loads ``item.robot`` by name.
     """
-    robot = load(item.robot)
+    experiment, full, simplified = _experiment(item.robot if robot is None else robot,
+                                               item.simplified)
+    truth = experiment.truth
     out = np.empty((len(item.indices), 3 + 2 * len(item.sigmas)))
-    full = named_controller("full")
-    simplified = named_controller("simplified", dict(item.simplified))
     for k, seed in enumerate(item.seeds):
         imp = replace(item.noise, seed=int(seed))
-        if item.shared is None:
-            ea = run_endpoint(robot, full, duration=item.duration, imperfections=imp).error()
-            eb = run_endpoint(robot, simplified, duration=item.duration,
-                              imperfections=imp).error()
+        if item.runs_ab is None:
+            ea = _errors(experiment, full, item.duration, imp)
+            eb = _errors(experiment, simplified, item.duration, imp)
         else:
-            ea, eb = item.shared
+            ea, eb = item.runs_ab
         out[k, :3] = _max(ea), _max(eb), _max(eb - ea)
         for j, sigma in enumerate(item.sigmas):
             if sigma != item.main and not item.swept[k]:
                 out[k, 3 + 2 * j: 5 + 2 * j] = np.nan
                 continue
-            model = perturbed_links(robot, 1.0 + sigma * item.mass[k],
+            model = perturbed_links(truth, 1.0 + sigma * item.mass[k],
                                     1.0 + sigma * item.inertia[k])
-            ec = run_endpoint(robot, full, model=model, duration=item.duration,
-                              imperfections=imp).error()
+            ec = _errors(experiment, experiment.controller(named_controller("full"), model),
+                         item.duration, imp)
             out[k, 3 + 2 * j: 5 + 2 * j] = _max(ec), _max(ec - ea)
     return out
 
@@ -162,7 +213,7 @@ class ClosedLoopMonteCarlo:
     """The closed-loop Monte Carlo's samples and results (see the module docstring).
 
     Attributes:
-        robot: Catalog name of the robot.
+        robot: Catalog name of the robot (or the name of the robot given).
         mass_factors: Per-link model mass factors, (n, links).
         inertia_factors: Per-link model inertia factors, (n, links).
         seeds: Sensing-noise seed of each sample, (n,).
@@ -223,7 +274,7 @@ class ClosedLoopMonteCarlo:
         return path
 
 
-def closed_loop_monte_carlo(robot: str = "planar-two-arm", samples: int = 1000, *,
+def closed_loop_monte_carlo(robot: str | Robot = "planar-two-arm", samples: int = 1000, *,
                             sigma: float = 0.01, seed: int = 0, duration: float = 5.0,
                             noise: Imperfections = NOISE, executor: object = None,
                             progress: Progress | None = None,
@@ -234,7 +285,9 @@ def closed_loop_monte_carlo(robot: str = "planar-two-arm", samples: int = 1000, 
     """Run the closed-loop Monte Carlo (runs A, B and one C per swept sigma per sample).
 
     Args:
-        robot: A catalog robot name (workers load it by name).
+        robot: A catalog robot name (workers load it by name), or a
+            :class:`~ffct.robot.Robot` (sent to each worker once: ``client.scatter`` on
+            a Dask cluster, a process pool's initializer).
         samples: Number of samples.
         sigma: Relative standard deviation of each link's mass and inertia factor (the
             :attr:`~ClosedLoopMonteCarlo.table`'s run C).
@@ -262,27 +315,30 @@ def closed_loop_monte_carlo(robot: str = "planar-two-arm", samples: int = 1000, 
     if not 0 <= n_swept <= samples:
         raise AnalysisError(f"swept must be between 0 and the {samples} samples, got {swept}")
     full_sweep = tuple(i < n_swept for i in range(samples))
-    n_links = load(robot).model.njoints - 1
+    named = isinstance(robot, str)
+    truth = load(robot) if named else robot
+    n_links = truth.model.njoints - 1
     z_mass, z_inertia, seeds = draw_link_normals(n_links, samples, seed)
     options = dict(simplified or {})
-    shared = None
+    runs_ab = None
     if not _random(noise):  # A and B are the same run for every sample
-        truth = load(robot)
-        shared = (run_endpoint(truth, named_controller("full"), duration=duration,
-                               imperfections=noise).error(),
-                  run_endpoint(truth, named_controller("simplified", options),
-                               duration=duration, imperfections=noise).error())
-    items = [_Chunk(robot, float(duration), noise, tuple(range(i, min(i + chunk_size, samples))),
+        experiment = EndpointExperiment(truth)
+        runs_ab = tuple(_errors(experiment, experiment.controller(factory), duration, noise)
+                        for factory in (named_controller("full"),
+                                        named_controller("simplified", options)))
+    name = robot if named else robot.name
+    items = [_Chunk(name, float(duration), noise, tuple(range(i, min(i + chunk_size, samples))),
                     z_mass[i:i + chunk_size], z_inertia[i:i + chunk_size],
                     tuple(int(s) for s in seeds[i:i + chunk_size]), tuple(swept_sigmas),
-                    full_sweep[i:i + chunk_size], float(sigma), options, shared)
+                    full_sweep[i:i + chunk_size], float(sigma), options, runs_ab)
              for i in range(0, samples, chunk_size)]
     out = np.concatenate(as_executor(executor).map(
-        _run_chunk, items, chunk_progress(progress, [c.indices for c in items])))
+        _run_chunk, items, chunk_progress(progress, [c.indices for c in items]),
+        shared=None if named else robot))
     main = swept_sigmas.index(float(sigma))
     table = np.column_stack([out[:, 0], out[:, 1], out[:, 3 + 2 * main], out[:, 2],
                              out[:, 4 + 2 * main]])
-    return ClosedLoopMonteCarlo(robot, 1.0 + sigma * z_mass, 1.0 + sigma * z_inertia, seeds,
+    return ClosedLoopMonteCarlo(name, 1.0 + sigma * z_mass, 1.0 + sigma * z_inertia, seeds,
                                 table, float(sigma), int(seed), float(duration), noise,
                                 np.array(swept_sigmas), out[:, 4::2].T.copy(),
                                 out[:, 3::2].T.copy())

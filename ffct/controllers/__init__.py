@@ -15,6 +15,7 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 from ffct.controllers.base import Controller, ControlResult, Limits, Posture, TaskState
+from ffct.controllers.batch import ControlBatch
 from ffct.controllers.body_motion import BODY_MOTIONS, DEFAULT_BODY_MOTION, BodyMotion
 from ffct.controllers.fixed_base import FixedBaseController
 from ffct.controllers.full_order import FullOrderController
@@ -109,6 +110,7 @@ __all__ = [
     "DEFAULT_BODY_MOTION",
     "ArmInertiaRatio",
     "BodyMotion",
+    "ControlBatch",
     "ControlResult",
     "Controller",
     "CooperativeFullOrderController",

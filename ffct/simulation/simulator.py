@@ -32,6 +32,7 @@ import time
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -67,9 +68,14 @@ __all__ = ["AxisMetrics", "ControlLaw", "Metrics", "Monitor", "SimulationLog",
            "SimulationSettings", "Simulator", "compute_metrics"]
 
 ControlLaw = Callable[[float, np.ndarray, np.ndarray], ControlResult]
-
 #: Most physics steps per control period (a physics rate beyond is a unit slip).
 MAX_SUBSTEPS = 1e6
+#: The loops a simulator runs on (``Simulator(backend=...)``).
+LOOP_BACKENDS = ("auto", "native", "python")
+
+_LOG_FIELDS = ("t", "q", "v", "tau", "tau_commanded", "position", "rotation",
+               "reference_position", "reference_rotation", "body_position", "body_rotation",
+               "momentum", "energy", "work")
 
 
 @dataclass(frozen=True)
@@ -154,6 +160,25 @@ class Monitor:
     axes: tuple[int, ...] = (0, 1, 2)
 
 
+@dataclass
+class _Run:
+    """One run's state: at its start, or where the compiled loop handed it over."""
+
+    settings: SimulationSettings
+    q: np.ndarray
+    v: np.ndarray
+    guard: RunWatch
+    watch: DivergenceWatch | None
+    disturbance: JointDisturbance
+    info: dict[str, object]
+    rows: LogRecorder
+    wall0: float
+    n_ctrl: int
+    k: int = 0
+    work: float = 0.0
+    pending: ControlResult | None = None
+
+
 def _gains_of(control: ControlLaw) -> TaskSpacePD | None:
     """The PD gains of a ``Tracker.step``-like bound method, if it has them."""
     pd = getattr(getattr(control, "__self__", None), "pd", None)
@@ -181,10 +206,19 @@ class Simulator:
             energy checks (non-finite states always stop a run).
         saturation_warning: Warn when an actuator saturates in more than this
             fraction of the control samples, in [0, 1].
+        on_singular: "stop" or "damp" when the controller's equation becomes singular
+            (:class:`~ffct.simulation.watch.RunWatch`).
+        backend: The loop that runs: "auto" (the compiled loop when the run is made
+            only of what it knows, :mod:`ffct.simulation.compiled`, else the Python
+            loop), "native" (required) or "python" (the readable reference). The same
+            logs either way (to round-off); ``log.meta["loop"]`` says which ran and
+            ``log.meta["loop_note"]`` why not the compiled one.
 
     Raises:
         ConfigurationError: Gains that are not finite and positive, a saturation
-            fraction outside [0, 1], or an unknown monitor frame.
+            fraction outside [0, 1], an unknown monitor frame, an unknown backend, or
+            ``backend="native"`` for a run the compiled loop cannot do (the message
+            says why).
     """
 
     def __init__(self, plant: Plant, control: ControlLaw, monitors: Sequence[Monitor] = (),
@@ -193,7 +227,7 @@ class Simulator:
                  passive: Sequence[int] = (), *, gains: TaskSpacePD | None = None,
                  divergence: DivergenceCriterion | None = DEFAULT_DIVERGENCE,
                  saturation_warning: float = SATURATION_WARNING_FRACTION,
-                 on_singular: str = "stop") -> None:
+                 on_singular: str = "stop", backend: str = "auto") -> None:
         self.plant = plant
         self.control = control
         self.imperfections = imperfections or Imperfections()
@@ -219,6 +253,34 @@ class Simulator:
         self.saturation_warning = float(saturation_warning)
         RunWatch(robot, control, on_singular)  # checks on_singular now
         self.on_singular = on_singular
+        if backend not in LOOP_BACKENDS:
+            raise ConfigurationError("backend", f"unknown {backend!r}; backends are: "
+                                     f"{', '.join(LOOP_BACKENDS)}")
+        self.backend = backend
+        if backend == "native":
+            self._loop_choice()  # refuses now a run that cannot be compiled
+
+    def _loop_choice(self, observer: object = None,
+                     settings: SimulationSettings | None = None) -> tuple[str, str]:
+        """The loop a run takes ("compiled" or "python") and why not the compiled one."""
+        if self.backend == "python":
+            return "python", "backend='python' was asked for"
+        from ffct.simulation.compiled import unsupported_reason
+        from ffct.simulation.log import SPOOL_BYTES
+
+        why = ("an observer (a live viewer) is a Python callback" if observer is not None
+               else unsupported_reason(self))
+        if not why and settings is not None:
+            rows = int(round(settings.duration * settings.control_rate)) // settings.log_every
+            size = 8 * rows * sum(math.prod(s) for s in self._sample_shapes().values())
+            if size > SPOOL_BYTES:
+                why = (f"its log ({size / 2**20:.0f} MiB) is spooled to disk by the Python "
+                       f"loop; log every N-th sample (SimulationSettings.log_every) to run it "
+                       "compiled")
+        if why and self.backend == "native":
+            raise ConfigurationError("backend", f"the compiled loop cannot run this: {why}; "
+                                     "use backend='auto' or 'python'")
+        return ("python", why) if why else ("compiled", "")
 
     def sampled_loop_radius(self, settings: SimulationSettings) -> float | None:
         """Spectral radius of the ideal sampled PD loop at these settings (None: no gains)."""
@@ -259,7 +321,8 @@ class Simulator:
             v0: Initial velocity.
             settings: Timing (default 10 s, 1 kHz physics, 60 Hz control, RK4).
             progress: Show a progress bar (True), or a callback of the simulated time
-                reached [s], after each control period.
+                reached [s], after each control period (the compiled loop calls it after
+                every few periods).
             meta: Extra metadata stored in the log.
             observer: Called with ``(t, q, v)`` of the plant at every control instant
                 (a live viewer).
@@ -275,8 +338,43 @@ class Simulator:
             SaturationWarning: An actuator saturated in more than
                 ``saturation_warning`` of the control samples.
         """
+        run = self._begin(q0, v0, settings, meta, observer)
+        bar = None
+        if progress is True:
+            from tqdm import tqdm
+
+            bar = tqdm(total=run.n_ctrl, unit="ctrl",
+                       desc=str((meta or {}).get("label", "simulate")),
+                       leave=False, mininterval=0.5, disable=None)  # None: only on a tty
+        try:
+            if run.info["loop"] == "compiled":
+                from ffct.simulation import compiled
+
+                engine = compiled.build(self, run.settings)
+                started = engine.start(run.q, run.v, run.guard)
+                step = compiled.chunks(run.n_ctrl, progress)
+                event, done = 0, 0
+                while done <= run.n_ctrl and event == 0:
+                    event = started[0].advance(done + step)
+                    if started[0].next > done:  # steps completed (as the Python loop reports)
+                        done = started[0].next
+                        if bar is not None:
+                            bar.update(min(done, run.n_ctrl) - bar.n)
+                        elif callable(progress):  # the time reached
+                            progress(min(done, run.n_ctrl) / run.settings.control_rate)
+                log = self._compiled_end(run, engine, started, event)
+                if log is not None:
+                    return log
+            return self._python_loop(run, progress, bar, observer)
+        finally:
+            if bar is not None:
+                bar.close()
+
+    def _begin(self, q0: np.ndarray, v0: np.ndarray, settings: SimulationSettings | None,
+               meta: dict[str, object] | None, observer: object = None) -> _Run:
+        """A run's checks, warnings and state at its start (:meth:`run`)."""
         settings = settings or SimulationSettings()
-        robot, plant, imp = self.robot, self.plant, self.imperfections
+        robot, imp = self.robot, self.imperfections
         q = robot.check_q(q0, "q0").copy()
         v = robot.check_v(v0, "v0").copy()
         radius, gains = self.sampled_loop_radius(settings), self.gains
@@ -286,105 +384,133 @@ class Simulator:
                 f"{settings.control_rate:g} Hz{' with a one-sample delay' if imp.delay else ''}"
                 f" make the sampled loop unstable even on an exact model (spectral radius "
                 f"{radius:.3g} >= 1 per control period); raise the control rate or lower "
-                "the gains", SampledLoopWarning, stacklevel=2)
+                "the gains", SampledLoopWarning, stacklevel=3)
+        loop, note = self._loop_choice(observer, settings)
+        info = {"settings": settings, "plant": getattr(self.plant, "name", "pinocchio"),
+                "imperfections": imp.describe(),
+                "divergence": self.divergence, "sampled_loop_radius": radius,
+                "loop": loop, "loop_note": note, **(meta or {})}
+        n_ctrl = int(round(settings.duration * settings.control_rate))
+        # every `every`-th sample, the last, and where a run diverges: at most n // every + 2
+        # (the compiled loop logs into its own arrays, given to a recorder if handed over)
+        rows = None if loop == "compiled" else self._recorder(settings, n_ctrl)
+        return _Run(settings, q, v, RunWatch(robot, self.control, self.on_singular, radius),
+                    self._watch(settings), JointDisturbance(robot, imp, q, self.passive), info,
+                    rows, time.perf_counter(), n_ctrl)
+
+    def _compiled_end(self, run: _Run, engine: Any, started: tuple, event: int
+                      ) -> SimulationLog | None:
+        """The log of a compiled run, or None when it was handed over (``run`` then set)."""
+        from ffct.simulation import compiled
+
+        loop, logs, drawn = started
+        if event == 0:
+            n = int(loop.logged)
+            log = SimulationLog(labels=tuple(m.label for m in self.monitors),
+                                meta={**run.info, "wall_time": time.perf_counter() - run.wall0},
+                                **{f: logs[f] if n == len(logs[f]) else logs[f][:n].copy()
+                                   for f in _LOG_FIELDS})
+            self._warn_saturation(log)
+            return log
+        handover = engine.handover(loop, logs, drawn, event, run.guard,
+                                   self._watch(run.settings),
+                                   self._recorder(run.settings, run.n_ctrl))
+        run.k, run.q, run.v, run.work = handover.k, handover.q, handover.v, handover.work
+        run.pending, run.rows, run.watch = handover.pending, handover.rows, handover.watch
+        run.info["loop_note"] = (f"handed to the Python loop at t = "
+                                 f"{run.k / run.settings.control_rate:.4g} s "
+                                 f"({compiled.EVENTS.get(event, 'an event')})")
+        return None
+
+    def _python_loop(self, run: _Run, progress: bool | Callable[[float], None], bar: Any,
+                     observer: Callable[[float, np.ndarray, np.ndarray], None] | None
+                     ) -> SimulationLog:
+        """The reference loop, from control step ``run.k`` on (0, or a handed-over run's)."""
+        settings, robot, plant, imp = run.settings, self.robot, self.plant, self.imperfections
         integrator = INTEGRATORS[settings.integrator](robot.model, robot.body_nv)
         advance = getattr(plant, "advance", None)  # a plant that integrates itself
-        disturbance = JointDisturbance(robot, imp, q, self.passive)
-        watch = self._watch(settings)
-        guard = RunWatch(robot, self.control, self.on_singular, radius)
-        n_ctrl = int(round(settings.duration * settings.control_rate))
+        disturbance, watch, guard, info = run.disturbance, run.watch, run.guard, run.info
+        rows, wall0, n_ctrl = run.rows, run.wall0, run.n_ctrl
         dt, sub = settings.physics_dt, settings.substeps
         nb = robot.body_nv
         limit = imp.torque_limit
         data = robot.model.createData()
+        q, v, work, pending = run.q, run.v, run.work, run.pending
         every = settings.log_every
-        # every `every`-th sample, the last, and where a run diverges: at most n // every + 2
-        rows = LogRecorder(n_ctrl // every + 2, self._sample_shapes(), **self._log_what(settings))
-        bar = None
-        if progress is True:
-            from tqdm import tqdm
+        for k in range(run.k, n_ctrl + 1):
+            t = k / settings.control_rate
+            q_m, v_m = self.sensor.measure(q, v)
+            try:
+                result = self.control(t, q_m, v_m)
+            except SingularConfigurationError as exc:
+                if k == 0:
+                    raise  # singular at the start: the start is to blame
+                raise guard.explain(self._diverged(
+                    t, "condition number", exc.condition_number, "exceeds the "
+                    "controller's limit", rows, info, wall0), v) from None
+            try:
+                guard.check(t, q_m, v_m, v)
+            except SimulationDivergedError as exc:
+                exc.log = self._make_log(rows, {**info, "diverged": str(exc)}, wall0)
+                raise
+            applied = result
+            if imp.delay:
+                applied, pending = (pending if pending is not None else result), result
+            commanded = applied.tau
+            tau = commanded.copy()
+            if limit is not None:
+                np.clip(tau, -limit, limit, out=tau)
+            wrench = self.body_wrench(t, applied) if self.body_wrench else None
+            errors, energy = self._log(rows, k % every == 0 or k == n_ctrl, t, q, v, tau,
+                                       commanded, work, data)
+            if watch is not None:
+                found = watch.update(t, errors, energy + disturbance.potential(q), work)
+                if found is not None:
+                    if not (k % every == 0 or k == n_ctrl):  # log where it diverged
+                        self._log(rows, True, t, q, v, tau, commanded, work, data)
+                    raise guard.explain(self._diverged(found.time, found.quantity,
+                                                       found.value, found.reason, rows,
+                                                       info, wall0), v)
+            if observer is not None:
+                observer(t, q, v)
+            if k == n_ctrl:
+                break
 
-            bar = tqdm(total=n_ctrl, unit="ctrl", desc=str((meta or {}).get("label", "simulate")),
-                       leave=False, mininterval=0.5, disable=None)  # None: only on a tty
-        info = {"settings": settings, "plant": getattr(plant, "name", "pinocchio"),
-                "imperfections": imp.describe(),
-                "divergence": self.divergence, "sampled_loop_radius": radius, **(meta or {})}
-        pending: ControlResult | None = None
-        work = 0.0
-        wall0 = time.perf_counter()
-        try:
-            for k in range(n_ctrl + 1):
-                t = k / settings.control_rate
-                q_m, v_m = self.sensor.measure(q, v)
-                try:
-                    result = self.control(t, q_m, v_m)
-                except SingularConfigurationError as exc:
-                    if k == 0:
-                        raise  # singular at the start: the start is to blame
-                    raise guard.explain(self._diverged(
-                        t, "condition number", exc.condition_number, "exceeds the "
-                        "controller's limit", rows, info, wall0), v) from None
-                try:
-                    guard.check(t, q_m, v_m, v)
-                except SimulationDivergedError as exc:
-                    exc.log = self._make_log(rows, {**info, "diverged": str(exc)}, wall0)
-                    raise
-                applied = result
-                if imp.delay:
-                    applied, pending = (pending if pending is not None else result), result
-                commanded = applied.tau
-                tau = commanded.copy()
-                if limit is not None:
-                    np.clip(tau, -limit, limit, out=tau)
-                wrench = self.body_wrench(t, applied) if self.body_wrench else None
-                errors, energy = self._log(rows, k % every == 0 or k == n_ctrl, t, q, v, tau,
-                                           commanded, work, data)
-                if watch is not None:
-                    found = watch.update(t, errors, energy + disturbance.potential(q), work)
-                    if found is not None:
-                        if not (k % every == 0 or k == n_ctrl):  # log where it diverged
-                            self._log(rows, True, t, q, v, tau, commanded, work, data)
-                        raise guard.explain(self._diverged(found.time, found.quantity,
-                                                           found.value, found.reason, rows,
-                                                           info, wall0), v)
-                if observer is not None:
-                    observer(t, q, v)
-                if k == n_ctrl:
-                    break
+            def dynamics(qs: np.ndarray, vs: np.ndarray, tau: np.ndarray = tau,
+                         wrench: np.ndarray | None = wrench) -> np.ndarray:
+                if disturbance.active:
+                    return plant.forward_dynamics(qs, vs, tau + disturbance.torque(qs, vs),
+                                                  wrench)
+                return plant.forward_dynamics(qs, vs, tau, wrench)
 
-                def dynamics(qs: np.ndarray, vs: np.ndarray, tau: np.ndarray = tau,
-                             wrench: np.ndarray | None = wrench) -> np.ndarray:
-                    if disturbance.active:
-                        return plant.forward_dynamics(qs, vs, tau + disturbance.torque(qs, vs),
-                                                      wrench)
-                    return plant.forward_dynamics(qs, vs, tau, wrench)
-
-                q_start, v_start = q, v
-                if advance is not None:
-                    q, v = advance(q, v, tau, wrench, dt, sub,
-                                   disturbance.torque if disturbance.active else None)
-                else:
-                    for _ in range(sub):
-                        q, v = integrator.step(dynamics, q, v, dt)
-                if not (np.all(np.isfinite(v)) and np.all(np.isfinite(q))):
-                    raise guard.explain(self._diverged(
-                        (k + 1) / settings.control_rate, "state", math.nan, "is not finite "
-                        "(the velocity or configuration overflowed)", rows, info, wall0),
-                        v_start)
-                # the torque is held over the period: its work is exactly tau . (joint travel)
-                work += float(tau @ pin.difference(robot.model, q_start, q)[nb:])
-                if bar is not None:
-                    bar.update(1)
-                elif callable(progress):
-                    progress((k + 1) / settings.control_rate)  # the time reached
-        finally:
+            q_start, v_start = q, v
+            if advance is not None:
+                q, v = advance(q, v, tau, wrench, dt, sub,
+                               disturbance.torque if disturbance.active else None)
+            else:
+                for _ in range(sub):
+                    q, v = integrator.step(dynamics, q, v, dt)
+            if not (np.all(np.isfinite(v)) and np.all(np.isfinite(q))):
+                raise guard.explain(self._diverged(
+                    (k + 1) / settings.control_rate, "state", math.nan, "is not finite "
+                    "(the velocity or configuration overflowed)", rows, info, wall0),
+                    v_start)
+            # the torque is held over the period: its work is exactly tau . (joint travel)
+            work += float(tau @ pin.difference(robot.model, q_start, q)[nb:])
             if bar is not None:
-                bar.close()
+                bar.update(1)
+            elif callable(progress):
+                progress((k + 1) / settings.control_rate)  # the time reached
         if guard.damped:
             info["damped"] = guard.damped
         log = self._make_log(rows, info, wall0)
         self._warn_saturation(log)
         return log
+
+    def _recorder(self, settings: SimulationSettings, n_ctrl: int) -> LogRecorder:
+        """The log of a run: every ``log_every``-th sample, the last, and a divergence's."""
+        return LogRecorder(n_ctrl // settings.log_every + 2, self._sample_shapes(),
+                           **self._log_what(settings))
 
     def _sample_shapes(self) -> dict[str, tuple[int, ...]]:
         """The shape of one logged sample of each :class:`SimulationLog` array."""
