@@ -9,6 +9,7 @@ without a Python object per sample and spooled to disk beyond
 
 from __future__ import annotations
 
+import functools
 import io
 import pickle
 import zipfile
@@ -20,6 +21,7 @@ from ffct.cli import main
 from ffct.errors import ConfigurationError, LogFileError
 from ffct.simulation import log as log_module
 from ffct.simulation.log import LogRecorder, SimulationLog
+from ffct.simulation.scenarios import base as scenario_base
 from ffct.simulation.scenarios import run_scenario
 
 
@@ -188,11 +190,19 @@ def test_the_one_np_load_refuses_pickles(tmp_path, monkeypatch):
 
 
 # ----------------------------------------------------------------- recording
-def test_a_spooled_log_is_the_same_log(monkeypatch, run, tmp_path):
-    """Spooled to disk (every run, here) and memory-mapped: equal arrays, files and metrics."""
+def test_a_spooled_log_is_the_same_log(monkeypatch, tmp_path):
+    """Spooled to disk (every run, here) and memory-mapped: equal arrays, files and metrics.
+
+    A spooled log is recorded by the Python loop (the compiled one keeps its log in
+    memory), so the run it is compared with is the Python loop's too.
+    """
+    monkeypatch.setattr(scenario_base, "Simulator",
+                        functools.partial(scenario_base.Simulator, backend="python"))
+    run = run_scenario("endpoint", "planar-two-arm", "simplified", 0.5)
     monkeypatch.setattr(log_module, "SPOOL_BYTES", 0)
     monkeypatch.setattr(log_module, "SPOOL_CHUNK", 7)  # several flushes and a partial one
     spooled = run_scenario("endpoint", "planar-two-arm", "simplified", 0.5)
+    assert spooled.log.meta["loop"] == run.log.meta["loop"] == "python"
     assert isinstance(spooled.log.q, np.memmap) and not spooled.log.q.flags.writeable
     for key in ("t", "q", "v", "tau", "tau_commanded", "position", "rotation",
                 "reference_position", "reference_rotation", "body_position", "body_rotation",

@@ -279,7 +279,7 @@ def test_two_simulate_commands_into_one_folder(tmp_path):
     out = tmp_path / "out"
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
     cmd = [sys.executable, "-m", "ffct", *SIMULATE[:-1]]
-    first = subprocess.Popen([*cmd, "30", "--out", str(out)], env=env, stdout=subprocess.PIPE,
+    first = subprocess.Popen([*cmd, "3000", "--out", str(out)], env=env, stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 120
