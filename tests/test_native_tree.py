@@ -42,6 +42,46 @@ def with_extras():
     return model
 
 
+def unrotated(root, armature):
+    """A root and a chain and a branch of revolute joints about x, y and z (bounded and
+    not) placed without rotation (the kernel's shortcut for them), a prismatic joint and
+    a revolute one placed with a rotation between them.
+
+    ``armature``: on every joint (the free root's shortcut is then off).
+    """
+    model = pin.Model()
+    model.gravity = pin.Motion(np.array([0.0, 0.3, -9.81, 0.0, 0.0, 0.0]))
+    rng = np.random.default_rng(7)
+    base = model.addJoint(0, root, pin.SE3.Identity(), "root")
+    model.appendBodyToJoint(base, pin.Inertia.Random(), pin.SE3.Identity())
+    joints = [pin.JointModelRX(), pin.JointModelRUBY(), pin.JointModelRZ(), pin.JointModelPY(),
+              pin.JointModelRUBX(), pin.JointModelRY(), pin.JointModelRUBZ()]
+    parent = base
+    for k, joint in enumerate(joints):
+        turned = k in (3, 4)  # the prismatic joint and the next one: a rotated placement
+        placement = pin.SE3.Random() if turned else pin.SE3(np.eye(3), rng.standard_normal(3))
+        parent = model.addJoint(base if k == 5 else parent, joint, placement, f"j{k}")
+        model.appendBodyToJoint(parent, pin.Inertia.Random(), pin.SE3.Identity())
+    if armature:
+        model.armature[:] = np.linspace(0.01, 0.05, model.nv)
+    return model
+
+
+@pytest.mark.parametrize("root", ["free-flyer", "planar"])
+@pytest.mark.parametrize("armature", [False, True])
+def test_unrotated_placements_and_either_root(root, armature):
+    joint = pin.JointModelFreeFlyer() if root == "free-flyer" else pin.JointModelPlanar()
+    model = unrotated(joint, armature)
+    data = model.createData()
+    rng = np.random.default_rng(3)
+    for q, v, tau in states(model, 25, rng):
+        ref = pin.aba(model, data, q, v, tau, pin.Convention.WORLD)
+        got = np.array(_native._ext.tree_aba(model, q, v, tau))
+        mass = pin.crba(model, data, q)
+        cond = np.linalg.cond(np.triu(mass) + np.triu(mass, 1).T)
+        assert np.abs(got - ref).max() <= 1e-15 * cond * max(1.0, np.abs(ref).max())
+
+
 def states(model, n, rng):
     for _ in range(n):
         q = pin.integrate(model, pin.neutral(model), rng.standard_normal(model.nv))

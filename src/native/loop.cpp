@@ -18,6 +18,7 @@
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/multibody/data.hpp>
+#include <pinocchio/multibody/liegroup/liegroup.hpp>
 #include <pinocchio/multibody/model.hpp>
 #include <pinocchio/spatial/explog.hpp>
 
@@ -467,28 +468,60 @@ struct Loop::Impl {
       out = pinocchio::aba(model, data, qx, vx, applied_force, pinocchio::Convention::WORLD);
   }
 
+  /// pinocchio::integrate(model, qx, dv, out) (out not qx): on a tree, each joint's Lie
+  /// group operation, the one pinocchio::integrate's visitor picks, called directly.
+  void integrate(const Vector& qx, const Vector& dv, Vector& out) const {
+    if (!tree) {
+      pinocchio::integrate(model, qx, dv, out);
+      return;
+    }
+    using Kind = TreeJoint::Kind;
+    const auto& joints = tree->model().joints;
+    for (size_t i = 1; i < joints.size(); ++i) {
+      const Index iq = joints[i].idx_q, iv = joints[i].idx_v;
+      switch (joints[i].kind) {
+        case Kind::kFreeFlyer:
+          pinocchio::SpecialEuclideanOperationTpl<3, double>().integrate(
+              qx.segment<7>(iq), dv.segment<6>(iv), out.segment<7>(iq));
+          break;
+        case Kind::kPlanar:
+          pinocchio::SpecialEuclideanOperationTpl<2, double>().integrate(
+              qx.segment<4>(iq), dv.segment<3>(iv), out.segment<4>(iq));
+          break;
+        case Kind::kRevoluteUnbounded:
+          pinocchio::SpecialOrthogonalOperationTpl<2, double>().integrate(
+              qx.segment<2>(iq), dv.segment<1>(iv), out.segment<2>(iq));
+          break;
+        case Kind::kRevolute:
+        case Kind::kPrismatic:  // a vector space
+          out[iq] = qx[iq] + dv[iv];
+          break;
+      }
+    }
+  }
+
   /// CommutatorFree4.step
   void cf4(double h) {
     Vector &a1 = rates[1], &a2 = rates[2], &a3 = rates[3], &a4 = rates[4];
     dynamics(q, v, a1);
     theta = (h / 2) * v;
     vel = v + (h / 2) * a1;
-    pinocchio::integrate(model, q, theta, stage_q[0]);  // q2
+    integrate(q, theta, stage_q[0]);  // q2
     dynamics(stage_q[0], vel, a2);
     theta = (h / 2) * v + (h * h / 4) * a1;  // h/2 V2
     vel = v + (h / 2) * a2;
-    pinocchio::integrate(model, q, theta, stage_q[1]);
+    integrate(q, theta, stage_q[1]);
     dynamics(stage_q[1], vel, a3);
     theta = (h / 2) * v + (h * h / 2) * a2;  // from Q2: h V3 - h/2 V1
     vel = v + h * a3;
-    pinocchio::integrate(model, stage_q[0], theta, stage_q[2]);
+    integrate(stage_q[0], theta, stage_q[2]);
     dynamics(stage_q[2], vel, a4);
     const double c = h / 12;
     s0 = (6 * c) * v + (c * h) * a1 + (c * h) * a2 - (c * h) * a3;
     s1 = (6 * c) * v + (c * h) * a1 + (c * h) * a2 + (3 * c * h) * a3;
     v = v + (h / 6) * a1 + (h / 3) * a2 + (h / 3) * a3 + (h / 6) * a4;
-    pinocchio::integrate(model, q, s0, qt);
-    pinocchio::integrate(model, qt, s1, q);
+    integrate(q, s0, qt);
+    integrate(qt, s1, q);
   }
 
   /// RKMK4._rate: dexp^-1(theta) v_stage, the body block solved
@@ -506,24 +539,24 @@ struct Loop::Impl {
     dynamics(q, v, a1);
     theta = half * v;
     vel = v + half * a1;
-    pinocchio::integrate(model, q, theta, qs);
+    integrate(q, theta, qs);
     dynamics(qs, vel, a2);
     rate(q, theta, vel, k2);
     theta = half * k2;
     vel = v + half * a2;
-    pinocchio::integrate(model, q, theta, qs);
+    integrate(q, theta, qs);
     dynamics(qs, vel, a3);
     rate(q, theta, vel, k3);
     theta = dt * k3;
     vel = v + dt * a3;
-    pinocchio::integrate(model, q, theta, qs);
+    integrate(q, theta, qs);
     dynamics(qs, vel, a4);
     rate(q, theta, vel, k4);
     const double c = dt / 6.0;
     theta = c * (v + 2.0 * (k2 + k3) + k4);
     v = v + c * (a1 + 2.0 * (a2 + a3) + a4);
     qs = q;
-    pinocchio::integrate(model, qs, theta, q);
+    integrate(qs, theta, q);
   }
 
   /// SemiImplicitEuler.step
@@ -532,7 +565,7 @@ struct Loop::Impl {
     v = v + dt * rates[1];
     theta = dt * v;
     qs = q;
-    pinocchio::integrate(model, qs, theta, q);
+    integrate(qs, theta, q);
   }
 
   // ------------------------------------------------------------ one control step

@@ -3,10 +3,12 @@
 // the accelerations need.
 #include "tree.hpp"
 
+#include "linalg.hpp"  // FFCT_CLONES
+
 #include <Eigen/Geometry>
-#include <Eigen/Cholesky>
 #include <Eigen/LU>
 
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -50,13 +52,81 @@ inline Mat3 axis_rotation(int aligned, const Vec3& axis, double c, double s) {
   return r;
 }
 
+// The kernel's small products are written as loops over fixed trip counts on plain
+// column-major arrays, in helpers forced inline: the compiler unrolls and vectorizes them
+// inside TreeDynamics::Impl::aba, which is also built for x86-64-v3 (FFCT_CLONES, chosen
+// at load time). Eigen's fixed-size products were out-of-line calls there, compiled for
+// the baseline only, and half of the kernel's time.
+#if defined(__GNUC__)
+#define FFCT_INLINE inline __attribute__((always_inline))
+#else
+#define FFCT_INLINE inline
+#endif
+
+constexpr double kIdentity3[9] = {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0};
+
+/// out = a b (3 x 3, column-major).
+FFCT_INLINE void mul3(const double* a, const double* b, double* out) {
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r)
+      out[3 * c + r] = a[r] * b[3 * c] + a[3 + r] * b[3 * c + 1] + a[6 + r] * b[3 * c + 2];
+}
+
+/// out = a x + y (3 x 3 column-major a).
+FFCT_INLINE void mul3v_add(const double* a, const double* x, const double* y, double* out) {
+  for (int r = 0; r < 3; ++r) out[r] = a[r] * x[0] + a[3 + r] * x[1] + a[6 + r] * x[2] + y[r];
+}
+
+FFCT_INLINE void cross(const double* a, const double* b, double* out) {
+  out[0] = a[1] * b[2] - a[2] * b[1];
+  out[1] = a[2] * b[0] - a[0] * b[2];
+  out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+FFCT_INLINE double dot6(const double* a, const double* b) {
+  // pairwise: three levels of dependent operations, not six (the passes are chains)
+  return (a[0] * b[0] + a[1] * b[1]) + (a[2] * b[2] + a[3] * b[3]) + (a[4] * b[4] + a[5] * b[5]);
+}
+
+/// x <- A^-1 x for a symmetric positive definite 6 x 6 A (column-major, its lower
+/// triangle read): Cholesky A = L L^T column by column, then the two triangular solves
+/// (what Eigen's LLT computed here, inline).
+FFCT_INLINE void cholesky_solve6(const double* A, double* x) {
+  double L[36];
+  for (int c = 0; c < 6; ++c) {
+    double d = A[7 * c];
+    for (int k = 0; k < c; ++k) d -= L[6 * k + c] * L[6 * k + c];
+    d = std::sqrt(d);
+    L[7 * c] = d;
+    const double inv = 1.0 / d;
+    for (int r = c + 1; r < 6; ++r) {
+      double t = A[6 * c + r];
+      for (int k = 0; k < c; ++k) t -= L[6 * k + r] * L[6 * k + c];
+      L[6 * c + r] = t * inv;
+    }
+  }
+  for (int c = 0; c < 6; ++c) {  // L y = x
+    x[c] /= L[7 * c];
+    for (int r = c + 1; r < 6; ++r) x[r] -= L[6 * c + r] * x[c];
+  }
+  for (int c = 5; c >= 0; --c) {  // L^T z = y
+    for (int r = c + 1; r < 6; ++r) x[c] -= L[6 * c + r] * x[r];
+    x[c] /= L[7 * c];
+  }
+}
+
+/// A body of the tree: its world placement and the ABA's quantities in the world frame.
 struct Node {
-  Mat3 R;
-  Vec3 p;
-  Vec6 s, ov, a, f, U, UD;
-  Mat6 Ia;
+  double Ia[36];  ///< articulated inertia, column-major
+  double R[9];    ///< world rotation, column-major
+  double p[3];    ///< world position of the joint frame
+  double s[6];    ///< motion subspace (1-dof joints), linear then angular
+  double ov[6], a[6], f[6], UD[6];
   double u = 0.0, Dinv = 0.0;
-  // joints of several dofs (a root): their motion subspace and factors, k columns used
+};
+
+/// The factors of a joint of several dofs (a root), k columns used.
+struct Multi {
   Mat6 S, Uk, UDk, Dk;
   Vec6 uk;
   EIGEN_MAKE_ALIGNED_OPERATOR_NEW
@@ -67,22 +137,39 @@ struct Node {
 struct TreeDynamics::Impl {
   TreeModel m;
   std::vector<int> aligned;  // 0, 1, 2: the axis is x, y or z; -1: another
-  std::vector<Node, Eigen::aligned_allocator<Node>> nodes;
-  Vec6 a0;
+  std::vector<int> multi;    // index in multis_ of a joint of several dofs, else -1
+  std::vector<int> plain_;   // the axis of an aligned revolute joint placed without rotation
+  std::vector<Node> nodes;
+  std::vector<Multi, Eigen::aligned_allocator<Multi>> multis_;
+  // the body's constants in plain arrays (column-major): placement rotation, inertia
+  std::vector<std::array<double, 9>> rot_, inertia_;
+  double a0[6];
 
   explicit Impl(TreeModel model) : m(std::move(model)) {
     const size_t n = m.joints.size();
     if (n < 2) throw std::invalid_argument("a tree needs at least one joint");
     nodes.resize(n);
     aligned.assign(n, -1);
+    multi.assign(n, -1);
+    plain_.assign(n, -1);
+    rot_.resize(n);
+    inertia_.resize(n);
     for (size_t i = 1; i < n; ++i) {
       const TreeJoint& j = m.joints[i];
       if (j.parent < 0 || static_cast<size_t>(j.parent) >= i)
         throw std::invalid_argument("tree joints must come after their parents");
       for (int k = 0; k < 3; ++k)
         if (j.axis == Vec3::Unit(k)) aligned[i] = k;
+      const bool revolute = j.kind == Kind::kRevolute || j.kind == Kind::kRevoluteUnbounded;
+      if (revolute && aligned[i] >= 0 && j.rotation == Mat3::Identity()) plain_[i] = aligned[i];
+      if (j.nv() > 1) {
+        multi[i] = static_cast<int>(multis_.size());
+        multis_.emplace_back();
+      }
+      Eigen::Map<Mat3>(rot_[i].data()) = j.rotation;
+      Eigen::Map<Mat3>(inertia_[i].data()) = j.inertia;
     }
-    a0 = -Eigen::Map<const Vec6>(m.gravity);
+    for (int k = 0; k < 6; ++k) a0[k] = -m.gravity[k];
     for (size_t i = 1; i < n; ++i) {  // the shortcut of a free root (see root())
       const TreeJoint& j = m.joints[i];
       if (j.parent == 0 && j.kind == Kind::kFreeFlyer) {
@@ -95,7 +182,61 @@ struct TreeDynamics::Impl {
     }
   }
 
-  void aba(const double* q, const double* v, const double* tau, double* qdd) {
+  /// rl = pr R_a(angle) of the rotation R_a about axis A by the angle of (c, sn).
+  template <int A>
+  static FFCT_INLINE void turn(const double* pr, double c, double sn, double* rl) {
+    constexpr int b = (A + 1) % 3, e = (A + 2) % 3;
+    for (int r = 0; r < 3; ++r) {
+      rl[3 * A + r] = pr[3 * A + r];
+      rl[3 * b + r] = c * pr[3 * b + r] + sn * pr[3 * e + r];
+      rl[3 * e + r] = c * pr[3 * e + r] - sn * pr[3 * b + r];
+    }
+  }
+
+  /// The joint's placement in its parent's frame at q (liMi = placement * M_joint):
+  /// rotation ``rl`` (column-major) and translation ``tl``.
+  FFCT_INLINE void placement(int i, const TreeJoint& j, const double* qi, double* rl,
+                             double* tl) const {
+    const double* pr = rot_[static_cast<size_t>(i)].data();
+    for (int k = 0; k < 3; ++k) tl[k] = j.translation[k];
+    const bool revolute = j.kind == Kind::kRevolute || j.kind == Kind::kRevoluteUnbounded;
+    if (revolute && aligned[i] >= 0) {  // the placement's columns turned about the axis
+      const double c = j.kind == Kind::kRevolute ? std::cos(qi[0]) : qi[0];
+      const double sn = j.kind == Kind::kRevolute ? std::sin(qi[0]) : qi[1];
+      switch (aligned[i]) {  // the axis a compile-time index: stores the loads can forward
+        case 0: turn<0>(pr, c, sn, rl); break;
+        case 1: turn<1>(pr, c, sn, rl); break;
+        default: turn<2>(pr, c, sn, rl); break;
+      }
+      return;
+    }
+    Mat3 rj;
+    Vec3 tj = Vec3::Zero();
+    switch (j.kind) {
+      case Kind::kRevolute:
+        rj = axis_rotation(-1, j.axis, std::cos(qi[0]), std::sin(qi[0]));
+        break;
+      case Kind::kRevoluteUnbounded:
+        rj = axis_rotation(-1, j.axis, qi[0], qi[1]);
+        break;
+      case Kind::kPrismatic:
+        rj.setIdentity();
+        tj = j.axis * qi[0];
+        break;
+      case Kind::kFreeFlyer:
+        rj = Eigen::Quaterniond(qi[6], qi[3], qi[4], qi[5]).toRotationMatrix();
+        tj = Vec3(qi[0], qi[1], qi[2]);
+        break;
+      case Kind::kPlanar:
+        rj << qi[2], -qi[3], 0.0, qi[3], qi[2], 0.0, 0.0, 0.0, 1.0;
+        tj = Vec3(qi[0], qi[1], 0.0);
+        break;
+    }
+    mul3(pr, rj.data(), rl);
+    mul3v_add(pr, tj.data(), tl, tl);
+  }
+
+  FFCT_CLONES void aba(const double* q, const double* v, const double* tau, double* qdd) {
     const int n = static_cast<int>(m.joints.size());
     if (root_shortcut_) tau_root_ = tau + m.joints[root_].idx_v;
     // pass 1: placements, velocities, bias accelerations and forces, inertias (world)
@@ -104,105 +245,90 @@ struct TreeDynamics::Impl {
       Node& nd = nodes[i];
       const double* qi = q + j.idx_q;
       const double* vi = v + j.idx_v;
-      Mat3 rl;  // liMi = placement * M_joint
-      Vec3 tl = j.translation;
-      const bool revolute = j.kind == Kind::kRevolute || j.kind == Kind::kRevoluteUnbounded;
-      if (revolute && aligned[i] >= 0) {  // the placement's columns turned about the axis
+      double rl[9], tl[3];
+      if (plain_[i] >= 0) {  // R = R_parent R_a(q), the placement's rotation the identity
+        const double* pr = j.parent > 0 ? nodes[j.parent].R : kIdentity3;
         const double c = j.kind == Kind::kRevolute ? std::cos(qi[0]) : qi[0];
         const double sn = j.kind == Kind::kRevolute ? std::sin(qi[0]) : qi[1];
-        const int a = aligned[i], b = (a + 1) % 3, e = (a + 2) % 3;
-        rl.col(a) = j.rotation.col(a);
-        rl.col(b) = c * j.rotation.col(b) + sn * j.rotation.col(e);
-        rl.col(e) = c * j.rotation.col(e) - sn * j.rotation.col(b);
-      } else {
-        Mat3 rj;
-        Vec3 tj = Vec3::Zero();
-        switch (j.kind) {
-          case Kind::kRevolute:
-            rj = axis_rotation(-1, j.axis, std::cos(qi[0]), std::sin(qi[0]));
-            break;
-          case Kind::kRevoluteUnbounded:
-            rj = axis_rotation(-1, j.axis, qi[0], qi[1]);
-            break;
-          case Kind::kPrismatic:
-            rj.setIdentity();
-            tj = j.axis * qi[0];
-            break;
-          case Kind::kFreeFlyer:
-            rj = Eigen::Quaterniond(qi[6], qi[3], qi[4], qi[5]).toRotationMatrix();
-            tj = Vec3(qi[0], qi[1], qi[2]);
-            break;
-          case Kind::kPlanar:
-            rj << qi[2], -qi[3], 0.0, qi[3], qi[2], 0.0, 0.0, 0.0, 1.0;
-            tj = Vec3(qi[0], qi[1], 0.0);
-            break;
+        switch (plain_[i]) {
+          case 0: turn<0>(pr, c, sn, nd.R); break;
+          case 1: turn<1>(pr, c, sn, nd.R); break;
+          default: turn<2>(pr, c, sn, nd.R); break;
         }
-        rl.noalias() = j.rotation * rj;
-        tl.noalias() += j.rotation * tj;
-      }
-      if (j.parent > 0) {
+        if (j.parent > 0)
+          mul3v_add(pr, j.translation.data(), nodes[j.parent].p, nd.p);
+        else
+          for (int k = 0; k < 3; ++k) nd.p[k] = j.translation[k];
+      } else if ((placement(i, j, qi, rl, tl), j.parent > 0)) {
         const Node& pn = nodes[j.parent];
-        nd.R.noalias() = pn.R * rl;
-        nd.p.noalias() = pn.R * tl;
-        nd.p += pn.p;
+        mul3(pn.R, rl, nd.R);
+        mul3v_add(pn.R, tl, pn.p, nd.p);
       } else {
-        nd.R = rl;
-        nd.p = tl;
+        for (int k = 0; k < 9; ++k) nd.R[k] = rl[k];
+        for (int k = 0; k < 3; ++k) nd.p[k] = tl[k];
       }
+      const double* pov = j.parent > 0 ? nodes[j.parent].ov : nullptr;
       switch (j.kind) {
         case Kind::kRevolute:
-        case Kind::kRevoluteUnbounded: {
-          const Vec3 w = aligned[i] >= 0 ? Vec3(nd.R.col(aligned[i])) : Vec3(nd.R * j.axis);
-          nd.s.head<3>() = nd.p.cross(w);
-          nd.s.tail<3>() = w;
-          nd.ov = nd.s * vi[0];
+        case Kind::kRevoluteUnbounded:
+        case Kind::kPrismatic: {
+          double* w = nd.s + 3;
+          if (aligned[i] >= 0) {
+            for (int k = 0; k < 3; ++k) w[k] = nd.R[3 * aligned[i] + k];
+          } else {
+            const double zero[3] = {0.0, 0.0, 0.0};
+            mul3v_add(nd.R, j.axis.data(), zero, w);
+          }
+          if (j.kind == Kind::kPrismatic) {
+            for (int k = 0; k < 3; ++k) nd.s[k] = w[k], w[k] = 0.0;
+          } else {
+            cross(nd.p, w, nd.s);
+          }
+          // a = ov_parent x (s qd): these joints have no bias acceleration
+          const double qd = vi[0];
+          if (pov != nullptr) {
+            double sv[6];
+            for (int k = 0; k < 6; ++k) sv[k] = nd.s[k] * qd, nd.ov[k] = pov[k] + sv[k];
+            double t0[3], t1[3];
+            cross(pov + 3, sv, t0);
+            cross(pov, sv + 3, t1);
+            for (int k = 0; k < 3; ++k) nd.a[k] = t0[k] + t1[k];
+            cross(pov + 3, sv + 3, nd.a + 3);
+          } else {
+            for (int k = 0; k < 6; ++k) nd.ov[k] = nd.s[k] * qd, nd.a[k] = 0.0;
+          }
           break;
         }
-        case Kind::kPrismatic:
-          nd.s.head<3>() = nd.R * j.axis;
-          nd.s.tail<3>().setZero();
-          nd.ov = nd.s * vi[0];
-          break;
         case Kind::kFreeFlyer:
-          nd.S.topLeftCorner<3, 3>() = nd.R;
-          nd.S.topRightCorner<3, 3>().noalias() = skew(nd.p) * nd.R;
-          nd.S.bottomLeftCorner<3, 3>().setZero();
-          nd.S.bottomRightCorner<3, 3>() = nd.R;
-          nd.ov.noalias() = nd.S * Eigen::Map<const Vec6>(vi);
+        case Kind::kPlanar: {
+          Multi& mu = multis_[static_cast<size_t>(multi[i])];
+          const Eigen::Map<const Mat3> R(nd.R);
+          const Eigen::Map<const Vec3> p(nd.p);
+          Eigen::Map<Vec6> ov(nd.ov);
+          if (j.kind == Kind::kFreeFlyer) {
+            mu.S.topLeftCorner<3, 3>() = R;
+            mu.S.topRightCorner<3, 3>().noalias() = skew(p) * R;
+            mu.S.bottomLeftCorner<3, 3>().setZero();
+            mu.S.bottomRightCorner<3, 3>() = R;
+            ov.noalias() = mu.S * Eigen::Map<const Vec6>(vi);
+          } else {
+            mu.S.setZero();
+            mu.S.col(0).head<3>() = R.col(0);
+            mu.S.col(1).head<3>() = R.col(1);
+            mu.S.col(2).head<3>() = p.cross(R.col(2));
+            mu.S.col(2).tail<3>() = R.col(2);
+            ov.noalias() = mu.S.leftCols<3>() * Eigen::Map<const Vec3>(vi);
+          }
+          if (pov != nullptr) {
+            for (int k = 0; k < 6; ++k) nd.ov[k] += pov[k];
+            Eigen::Map<Vec6>(nd.a) = motion_cross(Eigen::Map<const Vec6>(pov), ov);
+          } else {
+            for (int k = 0; k < 6; ++k) nd.a[k] = 0.0;
+          }
           break;
-        case Kind::kPlanar:
-          nd.S.setZero();
-          nd.S.col(0).head<3>() = nd.R.col(0);
-          nd.S.col(1).head<3>() = nd.R.col(1);
-          nd.S.col(2).head<3>() = nd.p.cross(nd.R.col(2));
-          nd.S.col(2).tail<3>() = nd.R.col(2);
-          nd.ov.noalias() = nd.S.leftCols<3>() * Eigen::Map<const Vec3>(vi);
-          break;
+        }
       }
-      if (j.parent > 0) {
-        const Node& pn = nodes[j.parent];
-        nd.ov += pn.ov;
-        nd.a = motion_cross(pn.ov, nd.ov);  // these joints have no bias acceleration
-      } else {
-        nd.a.setZero();
-      }
-      // the body's inertia in the world frame (Inertia::act, Inertia::matrix)
-      const double mass = j.mass;
-      const Vec3 c = nd.R * j.com + nd.p;
-      const Mat3 inertia = nd.R * j.inertia * nd.R.transpose();
-      const Vec3 mc = mass * c;
-      nd.Ia.topLeftCorner<3, 3>() = mass * Mat3::Identity();
-      nd.Ia.bottomLeftCorner<3, 3>() = skew(mc);
-      nd.Ia.topRightCorner<3, 3>() = -skew(mc);
-      // I - m [c]x [c]x = I + m (|c|^2 1 - c c^T)
-      nd.Ia.bottomRightCorner<3, 3>() = inertia - mc * c.transpose();
-      nd.Ia.bottomRightCorner<3, 3>().diagonal().array() += mc.dot(c);
-      // bias force ov x* (Y ov)
-      const Vec3 vl = nd.ov.head<3>(), w = nd.ov.tail<3>();
-      const Vec3 hl = mass * (vl - c.cross(w));
-      const Vec3 ha = inertia * w + c.cross(hl);
-      nd.f.head<3>() = w.cross(hl);
-      nd.f.tail<3>() = vl.cross(hl) + w.cross(ha);
+      body(i, j, nd);
     }
     // pass 2: articulated inertias and bias forces, leaves to root
     for (int i = n - 1; i > 0; --i) {
@@ -210,96 +336,168 @@ struct TreeDynamics::Impl {
       Node& nd = nodes[i];
       const int k = j.nv();
       if (k == 1) {
-        nd.u = tau[j.idx_v] - nd.s.dot(nd.f);
-        nd.U.noalias() = nd.Ia * nd.s;
-        nd.Dinv = 1.0 / (nd.s.dot(nd.U) + j.armature[0]);
-        nd.UD = nd.U * nd.Dinv;
-        if (j.parent > 0) {
-          Node& pn = nodes[j.parent];
-          nd.Ia.noalias() -= nd.UD * nd.U.transpose();
-          nd.f.noalias() += nd.Ia * nd.a;
-          nd.f += nd.UD * nd.u;
-          pn.Ia += nd.Ia;
-          pn.f += nd.f;
-        }
+        backward1(j, nd, tau);
         continue;
       }
       if (i == root_ && root_shortcut_) continue;  // solved in pass 3 (free root)
+      Multi& mu = multis_[static_cast<size_t>(multi[i])];
       if (k == 6)
-        backward<6>(j, nd, tau);
+        backward<6>(j, nd, mu, tau);
       else
-        backward<3>(j, nd, tau);
+        backward<3>(j, nd, mu, tau);
     }
     // pass 3: accelerations, root to leaves
     for (int i = 1; i < n; ++i) {
       const TreeJoint& j = m.joints[i];
       Node& nd = nodes[i];
-      nd.a += j.parent > 0 ? nodes[j.parent].a : a0;
+      const double* pa = j.parent > 0 ? nodes[j.parent].a : a0;
+      for (int k = 0; k < 6; ++k) nd.a[k] += pa[k];
       if (j.nv() == 1) {
-        const double acc = nd.Dinv * nd.u - nd.UD.dot(nd.a);
+        const double acc = nd.Dinv * nd.u - dot6(nd.UD, nd.a);
         qdd[j.idx_v] = acc;
-        nd.a += nd.s * acc;
+        for (int k = 0; k < 6; ++k) nd.a[k] += nd.s[k] * acc;
         continue;
       }
       if (i == root_ && root_shortcut_) {
         root(j, nd, qdd);
         continue;
       }
+      Multi& mu = multis_[static_cast<size_t>(multi[i])];
       if (j.nv() == 6)
-        forward<6>(j, nd, qdd);
+        forward<6>(j, nd, mu, qdd);
       else
-        forward<3>(j, nd, qdd);
+        forward<3>(j, nd, mu, qdd);
     }
+  }
+
+  /// The body's spatial inertia in the world frame (Inertia::act, Inertia::matrix) into
+  /// Ia, and its bias force ov x* (Y ov) into f.
+  FFCT_INLINE void body(int i, const TreeJoint& j, Node& nd) const {
+    const double mass = j.mass;
+    const double* R = nd.R;
+    double c[3], A[9], I[9];
+    mul3v_add(R, j.com.data(), nd.p, c);
+    mul3(R, inertia_[static_cast<size_t>(i)].data(), A);  // R I, then (R I) R^T
+    for (int col = 0; col < 3; ++col)
+      for (int r = 0; r <= col; ++r)
+        I[3 * col + r] = A[r] * R[col] + A[3 + r] * R[3 + col] + A[6 + r] * R[6 + col];
+    I[1] = I[3], I[2] = I[6], I[5] = I[7];
+    const double mc[3] = {mass * c[0], mass * c[1], mass * c[2]};
+    double* Ia = nd.Ia;
+    // top left m 1, bottom left [mc]x, top right -[mc]x (column-major: Ia[6 col + row])
+    for (int col = 0; col < 3; ++col)
+      for (int r = 0; r < 3; ++r) Ia[6 * col + r] = r == col ? mass : 0.0;
+    Ia[3] = 0.0, Ia[4] = mc[2], Ia[5] = -mc[1];
+    Ia[9] = -mc[2], Ia[10] = 0.0, Ia[11] = mc[0];
+    Ia[15] = mc[1], Ia[16] = -mc[0], Ia[17] = 0.0;
+    for (int col = 0; col < 3; ++col)
+      for (int r = 0; r < 3; ++r) Ia[6 * (col + 3) + r] = Ia[6 * r + col + 3];
+    // bottom right: I - m [c]x [c]x = I + m (|c|^2 1 - c c^T)
+    const double mcc = mc[0] * c[0] + mc[1] * c[1] + mc[2] * c[2];
+    for (int col = 0; col < 3; ++col)
+      for (int r = 0; r < 3; ++r)
+        Ia[6 * (col + 3) + r + 3] = I[3 * col + r] - mc[r] * c[col] + (r == col ? mcc : 0.0);
+    // bias force
+    const double* vl = nd.ov;
+    const double* w = nd.ov + 3;
+    double cw[3], hl[3], ha[3], t[3];
+    cross(c, w, cw);
+    for (int k = 0; k < 3; ++k) hl[k] = mass * (vl[k] - cw[k]);
+    cross(c, hl, t);
+    for (int r = 0; r < 3; ++r) ha[r] = I[r] * w[0] + I[3 + r] * w[1] + I[6 + r] * w[2] + t[r];
+    cross(w, hl, nd.f);
+    double t2[3];
+    cross(vl, hl, t);
+    cross(w, ha, t2);
+    for (int k = 0; k < 3; ++k) nd.f[3 + k] = t[k] + t2[k];
+  }
+
+  /// Pass 2 of a joint of one dof: its factors, and its articulated inertia and bias
+  /// force added to its parent's in one sweep over Ia's columns.
+  FFCT_INLINE void backward1(const TreeJoint& j, Node& nd, const double* tau) {
+    const double* Ia = nd.Ia;
+    const double* s = nd.s;
+    nd.u = tau[j.idx_v] - dot6(s, nd.f);
+    double U[6], V[6];  // U = Ia s, the even and odd columns summed apart (shorter chains)
+    for (int r = 0; r < 6; ++r) U[r] = Ia[r] * s[0], V[r] = Ia[6 + r] * s[1];
+    for (int c = 2; c < 6; c += 2)
+      for (int r = 0; r < 6; ++r) U[r] += Ia[6 * c + r] * s[c], V[r] += Ia[6 * c + 6 + r] * s[c + 1];
+    for (int r = 0; r < 6; ++r) U[r] += V[r];
+    nd.Dinv = 1.0 / (dot6(s, U) + j.armature[0]);
+    for (int r = 0; r < 6; ++r) nd.UD[r] = U[r] * nd.Dinv;
+    if (j.parent == 0) return;
+    Node& pn = nodes[j.parent];
+    // Ia - UD U^T, its product with a, and the parent's sums
+    double f[6], g[6];  // f + UD u + (Ia - UD U^T) a, even and odd columns apart
+    for (int r = 0; r < 6; ++r) f[r] = nd.f[r] + nd.UD[r] * nd.u, g[r] = 0.0;
+    for (int c = 0; c < 6; c += 2) {
+      const double ac = nd.a[c], uc = U[c], ad = nd.a[c + 1], ud = U[c + 1];
+      for (int r = 0; r < 6; ++r) {
+        const double x = Ia[6 * c + r] - nd.UD[r] * uc;
+        const double y = Ia[6 * c + 6 + r] - nd.UD[r] * ud;
+        f[r] += x * ac;
+        g[r] += y * ad;
+        pn.Ia[6 * c + r] += x;
+        pn.Ia[6 * c + 6 + r] += y;
+      }
+    }
+    for (int r = 0; r < 6; ++r) pn.f[r] += f[r] + g[r];
   }
 
   /// Pass 2 of a joint of K dofs.
   template <int K>
-  void backward(const TreeJoint& j, Node& nd, const double* tau) {
+  void backward(const TreeJoint& j, Node& nd, Multi& mu, const double* tau) {
     using MatK = Eigen::Matrix<double, K, K>;
-    const auto S = nd.S.template leftCols<K>();
-    auto U = nd.Uk.template leftCols<K>();
-    auto u = nd.uk.template head<K>();
+    Eigen::Map<Mat6> Ia(nd.Ia);
+    Eigen::Map<Vec6> f(nd.f);
+    const auto S = mu.S.template leftCols<K>();
+    auto U = mu.Uk.template leftCols<K>();
+    auto u = mu.uk.template head<K>();
     u = Eigen::Map<const Eigen::Matrix<double, K, 1>>(tau + j.idx_v);
-    u.noalias() -= S.transpose() * nd.f;
-    U.noalias() = nd.Ia * S;
+    u.noalias() -= S.transpose() * f;
+    U.noalias() = Ia * S;
     MatK d;
     d.noalias() = S.transpose() * U;
     for (int r = 0; r < K; ++r) d(r, r) += j.armature[r];
-    nd.Dk.template topLeftCorner<K, K>() = d.inverse();
-    nd.UDk.template leftCols<K>().noalias() = U * nd.Dk.template topLeftCorner<K, K>();
+    mu.Dk.template topLeftCorner<K, K>() = d.inverse();
+    mu.UDk.template leftCols<K>().noalias() = U * mu.Dk.template topLeftCorner<K, K>();
     if (j.parent > 0) {
       Node& pn = nodes[j.parent];
-      nd.Ia.noalias() -= nd.UDk.template leftCols<K>() * U.transpose();
-      nd.f.noalias() += nd.Ia * nd.a;
-      nd.f.noalias() += nd.UDk.template leftCols<K>() * u;
-      pn.Ia += nd.Ia;
-      pn.f += nd.f;
+      Ia.noalias() -= mu.UDk.template leftCols<K>() * U.transpose();
+      f.noalias() += Ia * Eigen::Map<const Vec6>(nd.a);
+      f.noalias() += mu.UDk.template leftCols<K>() * u;
+      Eigen::Map<Mat6>(pn.Ia) += Ia;
+      Eigen::Map<Vec6>(pn.f) += f;
     }
   }
 
   /// Pass 3 of a joint of K dofs (its acceleration a already has its parent's).
   template <int K>
-  void forward(const TreeJoint& j, Node& nd, double* qdd) {
+  void forward(const TreeJoint& j, Node& nd, Multi& mu, double* qdd) {
     Eigen::Map<Eigen::Matrix<double, K, 1>> out(qdd + j.idx_v);
-    out.noalias() = nd.Dk.template topLeftCorner<K, K>() * nd.uk.template head<K>();
-    out.noalias() -= nd.UDk.template leftCols<K>().transpose() * nd.a;
-    nd.a.noalias() += nd.S.template leftCols<K>() * out;
+    Eigen::Map<Vec6> a(nd.a);
+    out.noalias() = mu.Dk.template topLeftCorner<K, K>() * mu.uk.template head<K>();
+    out.noalias() -= mu.UDk.template leftCols<K>().transpose() * a;
+    a.noalias() += mu.S.template leftCols<K>() * out;
   }
 
   /// A free-flyer root without armature: with S = Ad(oMi) invertible, pass 2's
   /// D^-1 (u - U^T a0) is S^-1 (Ia^-1 (S^-T tau - f) - a0): one 6 x 6 solve.
   void root(const TreeJoint& j, Node& nd, double* qdd) {
     const Eigen::Map<const Vec6> tau_local(tau_root_);
+    const Eigen::Map<const Mat3> R(nd.R);
+    const Eigen::Map<const Vec3> p(nd.p);
     Vec6 force;  // the root's joint force in the world frame (oMi.act)
-    force.head<3>().noalias() = nd.R * tau_local.head<3>();
-    force.tail<3>().noalias() = nd.R * tau_local.tail<3>();
-    force.tail<3>() += nd.p.cross(force.head<3>());
-    const Vec6 accel = nd.Ia.llt().solve(force - nd.f);  // the root's spatial acceleration
-    const Vec6 rel = accel - a0;
+    force.head<3>().noalias() = R * tau_local.head<3>();
+    force.tail<3>().noalias() = R * tau_local.tail<3>();
+    force.tail<3>() += p.cross(force.head<3>());
+    Vec6 accel = force - Eigen::Map<const Vec6>(nd.f);
+    cholesky_solve6(nd.Ia, accel.data());  // the root's spatial acceleration
+    const Vec6 rel = accel - Eigen::Map<const Vec6>(a0);
     Eigen::Map<Vec6> out(qdd + j.idx_v);
-    out.tail<3>().noalias() = nd.R.transpose() * rel.tail<3>();
-    out.head<3>().noalias() = nd.R.transpose() * (rel.head<3>() - nd.p.cross(rel.tail<3>()));
-    nd.a = accel;
+    out.tail<3>().noalias() = R.transpose() * rel.tail<3>();
+    out.head<3>().noalias() = R.transpose() * (rel.head<3>() - p.cross(rel.tail<3>()));
+    Eigen::Map<Vec6>(nd.a) = accel;
   }
 
   int root_ = 0;
