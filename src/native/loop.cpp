@@ -18,7 +18,7 @@
 #include <pinocchio/algorithm/joint-configuration.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/multibody/data.hpp>
-#include <pinocchio/multibody/liegroup/liegroup.hpp>
+#include <pinocchio/multibody/liegroup.hpp>
 #include <pinocchio/multibody/model.hpp>
 #include <pinocchio/spatial/explog.hpp>
 

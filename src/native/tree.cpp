@@ -88,30 +88,49 @@ FFCT_INLINE double dot6(const double* a, const double* b) {
   return (a[0] * b[0] + a[1] * b[1]) + (a[2] * b[2] + a[3] * b[3]) + (a[4] * b[4] + a[5] * b[5]);
 }
 
-/// x <- A^-1 x for a symmetric positive definite 6 x 6 A (column-major, its lower
-/// triangle read): Cholesky A = L L^T column by column, then the two triangular solves
-/// (what Eigen's LLT computed here, inline).
-FFCT_INLINE void cholesky_solve6(const double* A, double* x) {
-  double L[36];
-  for (int c = 0; c < 6; ++c) {
-    double d = A[7 * c];
-    for (int k = 0; k < c; ++k) d -= L[6 * k + c] * L[6 * k + c];
-    d = std::sqrt(d);
-    L[7 * c] = d;
-    const double inv = 1.0 / d;
-    for (int r = c + 1; r < 6; ++r) {
-      double t = A[6 * c + r];
-      for (int k = 0; k < c; ++k) t -= L[6 * k + r] * L[6 * k + c];
-      L[6 * c + r] = t * inv;
+/// The inverse of a symmetric positive definite 3 x 3 matrix (column-major) by its
+/// cofactors: one division, short chains of operations.
+FFCT_INLINE void inverse3_spd(const double* a, double* out) {
+  const double c00 = a[4] * a[8] - a[5] * a[7], c01 = a[5] * a[6] - a[3] * a[8],
+               c02 = a[3] * a[7] - a[4] * a[6];
+  const double inv = 1.0 / (a[0] * c00 + a[1] * c01 + a[2] * c02);
+  out[0] = c00 * inv, out[1] = out[3] = c01 * inv, out[2] = out[6] = c02 * inv;
+  out[4] = (a[0] * a[8] - a[2] * a[6]) * inv;
+  out[5] = out[7] = (a[2] * a[3] - a[0] * a[5]) * inv;
+  out[8] = (a[0] * a[4] - a[1] * a[3]) * inv;
+}
+
+/// x <- M^-1 x for a symmetric positive definite 6 x 6 M = [A B; B^T C] (column-major,
+/// 3 x 3 blocks) by its blocks: the inverse of A, the Schur complement S = C - B^T A^-1 B
+/// and its inverse (two divisions and short chains; a 6 x 6 Cholesky is a chain of six
+/// square roots and divisions, the latency of the free root's step).
+FFCT_INLINE void block_solve6(const double* M, double* x) {
+  double A[9], B[9], C[9], Ai[9], W[9], S[9], Si[9];
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) {
+      A[3 * c + r] = M[6 * c + r];
+      B[3 * c + r] = M[6 * (c + 3) + r];
+      C[3 * c + r] = M[6 * (c + 3) + r + 3];
     }
-  }
-  for (int c = 0; c < 6; ++c) {  // L y = x
-    x[c] /= L[7 * c];
-    for (int r = c + 1; r < 6; ++r) x[r] -= L[6 * c + r] * x[c];
-  }
-  for (int c = 5; c >= 0; --c) {  // L^T z = y
-    for (int r = c + 1; r < 6; ++r) x[c] -= L[6 * c + r] * x[r];
-    x[c] /= L[7 * c];
+  inverse3_spd(A, Ai);
+  mul3(Ai, B, W);  // A^-1 B
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r)
+      S[3 * c + r] = C[3 * c + r] - (B[3 * r] * W[3 * c] + B[3 * r + 1] * W[3 * c + 1] +
+                                     B[3 * r + 2] * W[3 * c + 2]);
+  S[1] = S[3] = 0.5 * (S[1] + S[3]);  // exactly symmetric
+  S[2] = S[6] = 0.5 * (S[2] + S[6]);
+  S[5] = S[7] = 0.5 * (S[5] + S[7]);
+  inverse3_spd(S, Si);
+  double y[3], r2[3], x2[3];
+  const double zero[3] = {0.0, 0.0, 0.0};
+  mul3v_add(Ai, x, zero, y);  // A^-1 r1
+  for (int r = 0; r < 3; ++r)
+    r2[r] = x[3 + r] - (B[3 * r] * y[0] + B[3 * r + 1] * y[1] + B[3 * r + 2] * y[2]);
+  mul3v_add(Si, r2, zero, x2);
+  for (int r = 0; r < 3; ++r) {
+    x[r] = y[r] - (W[r] * x2[0] + W[3 + r] * x2[1] + W[6 + r] * x2[2]);
+    x[3 + r] = x2[r];
   }
 }
 
@@ -122,7 +141,7 @@ struct Node {
   double p[3];    ///< world position of the joint frame
   double s[6];    ///< motion subspace (1-dof joints), linear then angular
   double ov[6], a[6], f[6], UD[6];
-  double u = 0.0, Dinv = 0.0;
+  double u = 0.0, Dinv = 0.0, acc0 = 0.0;  ///< acc0: D^-1 u - UD^T a (a: the bias c)
 };
 
 /// The factors of a joint of several dofs (a root), k columns used.
@@ -351,13 +370,13 @@ struct TreeDynamics::Impl {
       const TreeJoint& j = m.joints[i];
       Node& nd = nodes[i];
       const double* pa = j.parent > 0 ? nodes[j.parent].a : a0;
-      for (int k = 0; k < 6; ++k) nd.a[k] += pa[k];
-      if (j.nv() == 1) {
-        const double acc = nd.Dinv * nd.u - dot6(nd.UD, nd.a);
+      if (j.nv() == 1) {  // D^-1 u - UD^T (a_parent + c), its part in c from pass 2
+        const double acc = nd.acc0 - dot6(nd.UD, pa);
         qdd[j.idx_v] = acc;
-        for (int k = 0; k < 6; ++k) nd.a[k] += nd.s[k] * acc;
+        for (int k = 0; k < 6; ++k) nd.a[k] += pa[k] + nd.s[k] * acc;
         continue;
       }
+      for (int k = 0; k < 6; ++k) nd.a[k] += pa[k];
       if (i == root_ && root_shortcut_) {
         root(j, nd, qdd);
         continue;
@@ -425,6 +444,7 @@ struct TreeDynamics::Impl {
     for (int r = 0; r < 6; ++r) U[r] += V[r];
     nd.Dinv = 1.0 / (dot6(s, U) + j.armature[0]);
     for (int r = 0; r < 6; ++r) nd.UD[r] = U[r] * nd.Dinv;
+    nd.acc0 = nd.Dinv * nd.u - dot6(nd.UD, nd.a);  // off pass 3's chain of dependencies
     if (j.parent == 0) return;
     Node& pn = nodes[j.parent];
     // Ia - UD U^T, its product with a, and the parent's sums
@@ -483,7 +503,7 @@ struct TreeDynamics::Impl {
 
   /// A free-flyer root without armature: with S = Ad(oMi) invertible, pass 2's
   /// D^-1 (u - U^T a0) is S^-1 (Ia^-1 (S^-T tau - f) - a0): one 6 x 6 solve.
-  void root(const TreeJoint& j, Node& nd, double* qdd) {
+  FFCT_INLINE void root(const TreeJoint& j, Node& nd, double* qdd) {
     const Eigen::Map<const Vec6> tau_local(tau_root_);
     const Eigen::Map<const Mat3> R(nd.R);
     const Eigen::Map<const Vec3> p(nd.p);
@@ -492,7 +512,7 @@ struct TreeDynamics::Impl {
     force.tail<3>().noalias() = R * tau_local.tail<3>();
     force.tail<3>() += p.cross(force.head<3>());
     Vec6 accel = force - Eigen::Map<const Vec6>(nd.f);
-    cholesky_solve6(nd.Ia, accel.data());  // the root's spatial acceleration
+    block_solve6(nd.Ia, accel.data());  // the root's spatial acceleration
     const Vec6 rel = accel - Eigen::Map<const Vec6>(a0);
     Eigen::Map<Vec6> out(qdd + j.idx_v);
     out.tail<3>().noalias() = R.transpose() * rel.tail<3>();
