@@ -3,10 +3,12 @@
 // in the same frames, so the same accelerations to round-off), specialized for the joints
 // of free-floating robots: a free-flyer or planar root and revolute (bounded or not) and
 // prismatic joints, each axis a unit vector. It computes only what the accelerations
-// need (no Jacobian, no output forces, no joint-data visitors) and solves a free-flyer
-// root in one 6 x 6 solve, which makes it about 1.5 times as fast as the general
-// algorithm on these trees (benchmarks/results/loop.json; tests/test_native_tree.py
-// checks it against pinocchio.aba; loop.cpp falls back to Pinocchio for other joints).
+// need (no Jacobian, no output forces, no joint-data visitors), solves a free-flyer
+// root in one 6 x 6 solve by 3 x 3 blocks, and does it in inlined fixed-size loops on
+// plain arrays, also built for x86-64-v3 (FFCT_CLONES): about 2.5 times as fast as
+// pinocchio::aba on these trees (cpp_tree/cpp_aba in benchmarks/results/loop.json;
+// tests/test_native_tree.py checks it against pinocchio.aba; loop.cpp falls back to
+// Pinocchio for other joints).
 //
 // Free of Pinocchio (loop.cpp builds the TreeModel from a pinocchio::Model): Eigen only.
 #pragma once
