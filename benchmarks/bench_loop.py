@@ -14,24 +14,46 @@ Part of ``make bench``. Measures (:mod:`ffct.bench.loop`), interleaved round by 
 from __future__ import annotations
 
 import argparse
+import json
+import re
 import sys
 from pathlib import Path
 
 from ffct.bench import write_json
-from ffct.bench.loop import batch_speed, loop_speed, monte_carlo_speed
+from ffct.bench.loop import batch_speed, loop_speed, markdown_report, monte_carlo_speed
+
+ROOT = Path(__file__).resolve().parent.parent
+BEGIN, END = "<!-- loop tables: benchmarks/bench_loop.py -->", "<!-- end of loop tables -->"
 
 ROBOTS = (("spacecraft-dual-7dof", "simplified"), ("planar-two-arm", "simplified"))
 
 
+def update_docs(results: dict, path: Path) -> None:
+    """Replace the tables between the markers of ``path`` by those of ``results``."""
+    text = path.read_text(encoding="utf-8")
+    block = f"{BEGIN}\n\n{markdown_report(results)}\n\n{END}"
+    pattern = re.compile(re.escape(BEGIN) + ".*?" + re.escape(END), re.S)
+    if not pattern.search(text):
+        raise SystemExit(f"{path}: no '{BEGIN}' ... '{END}' markers")
+    path.write_text(pattern.sub(lambda _: block, text), encoding="utf-8")
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the three measures; print them and write the JSON."""
+    """Run the three measures; print them, write the JSON and the docs' tables."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", default=str(Path(__file__).parent / "results" / "loop.json"))
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--samples", type=int, default=40,
                         help="closed-loop Monte Carlo samples per timing")
     parser.add_argument("--quick", action="store_true", help="one round, few samples")
+    parser.add_argument("--docs", default=str(ROOT / "docs" / "benchmarks.md"),
+                        help="the page whose loop tables a full run rewrites")
+    parser.add_argument("--docs-only", action="store_true",
+                        help="rewrite the docs' tables from the results file, run nothing")
     args = parser.parse_args(argv)
+    if args.docs_only:
+        update_docs(json.loads(Path(args.out).read_text()), Path(args.docs))
+        return 0
     rounds = 1 if args.quick else args.rounds
     samples = 4 if args.quick else args.samples
     loops = []
@@ -57,9 +79,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  {name:24s} {value:7.2f} us per state")
     for name, value in batch["ratios"].items():
         print(f"  {name:24s} {value:6.2f}")
-    path = write_json(args.out, {"benchmark": "loop", "mode": "quick" if args.quick else "full",
-                                 "loops": loops, "monte_carlo": mc, "batch": batch})
+    results = {"benchmark": "loop", "mode": "quick" if args.quick else "full",
+               "loops": loops, "monte_carlo": mc, "batch": batch}
+    path = write_json(args.out, results)
     print(f"wrote {path}")
+    if not args.quick:
+        update_docs(json.loads(Path(path).read_text()), Path(args.docs))
+        print(f"wrote the tables of {args.docs}")
     return 0
 
 

@@ -28,9 +28,16 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["batch_speed", "loop_speed", "monte_carlo_speed"]
+__all__ = ["LOOP_COLUMNS", "batch_speed", "loop_speed", "markdown_report",
+           "monte_carlo_speed"]
 
 
+#: The columns of the closed-loop table: key of ``ms_per_simulated_s``, header.
+LOOP_COLUMNS = (("compiled", "ffct, compiled loop"), ("python", "ffct, Python loop"),
+                ("bare_aba", "bare Python, 4 `pin.aba`"),
+                ("bare_rk4", "bare Python RK4"), ("cpp_aba", "`pinocchio::aba` x4 in C++"),
+                ("cpp_tree", "ffct's ABA kernel x4 in C++"),
+                ("mujoco_rollout", "MuJoCo `rollout`"), ("mujoco_mj_step", "MuJoCo `mj_step`"))
 def _load() -> float:
     return os.getloadavg()[0]
 
@@ -125,6 +132,8 @@ def loop_speed(robot: str = "spacecraft-dual-7dof", controller: str = "simplifie
             notes.append(note)
         except ImportError as exc:
             notes.append(f"MuJoCo not timed: {exc}")
+    per_second("auto", short / 10, short / 5)  # warm: the compiled loop's first-use costs
+    per_second("python", short / 10, short / 5)
     rows = []
     load0 = _load()
     q0 = np.asarray(setup.q0, float)
@@ -281,3 +290,55 @@ def batch_speed(robot: str = "spacecraft-dual-7dof", controller: str = "simplifi
     return {"robot": robot, "controller": controller, "states": n, "rounds": rounds,
             "us_per_state": med, "ratios": ratios, "per_round": rows,
             "load_average": [load0, _load()]}
+
+
+def _fmt(x: float, digits: int = 2) -> str:
+    return f"{x:.{digits}f}"
+
+
+def markdown_report(results: dict[str, Any]) -> str:
+    """The docs' tables of a ``loop.json`` (``benchmarks/bench_loop.py``'s results).
+
+    One table of wall time per simulated second [ms] and the ratios to the targets
+    (:data:`TARGETS`) per robot, the Monte Carlo's samples per second, and
+    ``compute_many`` per state; every number is the JSON's, rounded.
+    """
+    machine = results.get("machine", {})
+    date = str(machine.get("date", "?"))[:10]
+    lines = [f"Measured {date} ({results.get('mode', '?')} run of `benchmarks/bench_loop.py`, "
+             "`benchmarks/results/loop.json`), ms of wall time per simulated second, start-up "
+             "removed, median of the interleaved rounds; ratios formed within a round:", ""]
+    present = [(k, h) for k, h in LOOP_COLUMNS
+               if any(k in loop["ms_per_simulated_s"] for loop in results["loops"])]
+    lines.append("| robot | controller | load | " + " | ".join(h for _, h in present)
+                 + " | compiled / bare `pin.aba` | compiled / MuJoCo `rollout` |")
+    lines.append("|---" * (5 + len(present)) + "|")
+    for loop in results["loops"]:
+        ms, ratios = loop["ms_per_simulated_s"], loop["ratios"]
+        cells = [_fmt(ms[k]) if k in ms else "-" for k, _ in present]
+        roll = ratios.get("compiled/mujoco_rollout")
+        load = loop["load_average"]
+        lines.append(f"| {loop['robot']} | {loop['controller']} | {load[0]:.1f}-{load[1]:.1f} | "
+                     + " | ".join(cells)
+                     + f" | {_fmt(ratios['compiled/bare_aba'])} | "
+                     + ("-" if roll is None else _fmt(roll)) + " |")
+    mc = results["monte_carlo"]
+    lines += ["", f"The closed-loop Monte Carlo ({mc['robot']}, {mc['runs_per_sample']} runs "
+              f"of {mc['duration_s']:g} s per sample, {mc['samples']} samples timed, load "
+              f"{mc['load_average'][0]:.1f}-{mc['load_average'][1]:.1f}):", "",
+              "| processes | samples per second | 1000 samples (projected) | CPU per sample |",
+              "|---|---|---|---|"]
+    for jobs, row in mc["per_jobs"].items():
+        lines.append(f"| {jobs} | {row['samples_per_s']:.1f} | {row['projected_1000_s']:.0f} s "
+                     f"| {1e3 * row['cpu_per_sample_s']:.0f} ms |")
+    batch = results["batch"]
+    us, br = batch["us_per_state"], batch["ratios"]
+    lines += ["", f"`compute_many` on {batch['states']} states of {batch['robot']} "
+              f"({batch['controller']}), us per state:", "",
+              "| `compute` from Python | `compute_many` | `compute_many`, 2 threads | "
+              "the compiled step in C++ | `compute_many` / C++ step |", "|---|---|---|---|---|",
+              f"| {_fmt(us['compute'])} | {_fmt(us['compute_many'])} | "
+              f"{_fmt(us['compute_many_2_threads'])} | "
+              + (f"{_fmt(us['cpp_step'])} | {_fmt(br['compute_many/cpp_step'])} |"
+                 if "cpp_step" in us else "- | - |")]
+    return "\n".join(lines)
