@@ -14,12 +14,15 @@ catalog name on each worker (pass a ``Robot`` instead and it is sent to each wor
 Needs the ``dask`` and ``plot`` extras (``pip install 'ffct[dask,plot]'``). The CSV and
 the distributions' plot go into ``--out`` (default: a new temporary folder).
 
-Run: ``python dask_monte_carlo.py [--samples N] [--workers W] [--out DIR]``.
+Run: ``python dask_monte_carlo.py [--samples N] [--workers W] [--out DIR] [--summary FILE]``
+(``--summary``: the run's wall time, rate and result as JSON, what ``docs/studies.md``
+quotes).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import tempfile
 import time
@@ -30,6 +33,7 @@ from dask.distributed import Client, LocalCluster
 
 from ffct.analysis.charts import plot_monte_carlo_distributions
 from ffct.analysis.closed_loop_mc import closed_loop_monte_carlo, run_samples
+from ffct.progress import bar, counter
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -41,6 +45,8 @@ def main(argv: list[str] | None = None) -> None:
                         help="first samples recomputed serially and compared")
     parser.add_argument("--out", type=Path, default=None,
                         help="output folder (default: a new temporary folder)")
+    parser.add_argument("--summary", type=Path, default=None,
+                        help="also write the run's summary (wall time, rate, result) as JSON")
     args = parser.parse_args(argv)
     out = args.out or Path(tempfile.mkdtemp(prefix="ffct-mc-"))
     out.mkdir(parents=True, exist_ok=True)
@@ -51,8 +57,11 @@ def main(argv: list[str] | None = None) -> None:
         print("cluster:", client)
         load = os.getloadavg()[0]
         start = time.perf_counter()
-        mc = closed_loop_monte_carlo("planar-two-arm", args.samples, seed=0,
-                                     executor=client, chunk_size=max(1, args.samples // 40))
+        # samples done and the projected finish, on stderr when it is a terminal
+        with bar(args.samples, "closed-loop Monte Carlo", unit="sample") as b:
+            mc = closed_loop_monte_carlo("planar-two-arm", args.samples, seed=0,
+                                         executor=client, progress=counter(b),
+                                         chunk_size=max(1, args.samples // 40))
         wall = time.perf_counter() - start
     print(f"{len(mc)} samples ({3 * len(mc)} runs of {mc.duration:g} s) in {wall:.1f} s on "
           f"{args.workers} workers, {len(mc) / wall:.1f} samples/s (load average {load:.1f})")
@@ -67,6 +76,15 @@ def main(argv: list[str] | None = None) -> None:
     csv = mc.to_csv(out / "closed_loop_monte_carlo.csv")
     png = plot_monte_carlo_distributions(out / "closed_loop_monte_carlo.png", mc)
     print("wrote", csv, "and", png)
+    if args.summary is not None:
+        args.summary.write_text(json.dumps({
+            "date": time.strftime("%Y-%m-%d"), "samples": len(mc), "runs": 3 * len(mc),
+            "duration_s": mc.duration, "workers": args.workers, "wall_s": wall,
+            "samples_per_s": len(mc) / wall, "load_average": load,
+            "load_average_after": os.getloadavg()[0],
+            "cpu_count": os.cpu_count(), "checked_rows": check,
+            "simplification_smaller": mc.simplification_smaller}, indent=2) + "\n")
+        print("wrote", args.summary)
 
 
 if __name__ == "__main__":
