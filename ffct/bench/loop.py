@@ -299,8 +299,8 @@ def _fmt(x: float, digits: int = 2) -> str:
 def markdown_report(results: dict[str, Any]) -> str:
     """The docs' tables of a ``loop.json`` (``benchmarks/bench_loop.py``'s results).
 
-    One table of wall time per simulated second [ms] and the ratios to the targets
-    (:data:`TARGETS`) per robot, the Monte Carlo's samples per second, and
+    One table of wall time per simulated second [ms] and the ratios the issue's targets
+    are stated in, per robot; the Monte Carlo's samples per second; and
     ``compute_many`` per state; every number is the JSON's, rounded.
     """
     machine = results.get("machine", {})
