@@ -40,6 +40,7 @@ def test_quick_cold_start_writes_a_sane_json(tmp_path, capsys):
     assert data["program"].startswith("import time") and "spacecraft-dual-7dof" in data["program"]
     assert set(data["caches"]) == {"compiled step", "bytecode", "example-robot-data", "ffct",
                                    "os file cache"}
+    assert set(data["install"]) == {"package", "editable", "compiled"}
 
 
 def test_a_failing_program_is_reported(tmp_path):
@@ -130,3 +131,25 @@ def test_first_control_step_imports_only_what_it_uses(tmp_path):
     modules = set(ast.literal_eval(out.strip().splitlines()[-1]))
     assert sorted(modules.intersection(UNUSED_BY_A_FIRST_STEP)) == []
     assert ("ffct._native_ext" in modules) == _native.available  # the compiled step ran
+
+
+def test_ffct_is_compiled_before_the_runs_as_pip_compiles_a_wheel(tmp_path):
+    """An editable install's sources get the bytecode a wheel's install has.
+
+    After :func:`compile_ffct` every module of the package has up-to-date bytecode, so
+    a second call compiles nothing; the install is reported editable or not.
+    """
+    import sysconfig
+    from pathlib import Path
+
+    import ffct
+
+    env = cold_start._base_env()
+    first = cold_start.compile_ffct(env, tmp_path)
+    folder = Path(ffct.__file__).parent
+    assert first["package"] == str(folder)
+    sites = {Path(sysconfig.get_paths()[k]).resolve() for k in ("purelib", "platlib")}
+    assert first["editable"] is (folder.resolve().parent not in sites)
+    assert first["compiled"] >= 0
+    again = cold_start.compile_ffct(env, tmp_path)
+    assert again["compiled"] == 0  # nothing left without bytecode

@@ -22,7 +22,13 @@ What each cache is in the runs, cache by cache (written into the results,
   costs what the first run does.
 - Python bytecode: pip compiles every installed module at install, so a fresh
   install has bytecode, and the cold run reads what is installed but writes none
-  (``PYTHONDONTWRITEBYTECODE=1``: every repetition sees the same files). The
+  (``PYTHONDONTWRITEBYTECODE=1``: every repetition sees the same files). An
+  editable install (``pip install -e``, ``make venv``) is not compiled at install:
+  its modules are the checkout's sources, whose bytecode the first import writes.
+  Before the runs, ffct's own package is compiled as pip compiles a wheel's
+  (``python -m compileall``, :func:`compile_ffct`; nothing to do for a wheel's
+  install), so that an editable install is measured as the installed wheel is and
+  not with ffct's modules compiled from source in every run. The
   *no-bytecode* runs also set ``PYTHONPYCACHEPREFIX`` to a new empty directory, so
   every module (ffct's, numpy's, Pinocchio's) is compiled from source, for ffct and
   for the ``import pinocchio`` reference alike.
@@ -48,8 +54,9 @@ from pathlib import Path
 
 from ffct.errors import FfctError
 
-__all__ = ["CACHES", "FFCT_PROGRAM", "TARGET_RATIO", "ColdStartError", "format_cold_start",
-           "help_imports", "repetition_runs", "run_cold_start", "timed_run"]
+__all__ = ["CACHES", "FFCT_PROGRAM", "TARGET_RATIO", "ColdStartError", "compile_ffct",
+           "format_cold_start", "help_imports", "repetition_runs", "run_cold_start",
+           "timed_run"]
 
 #: The target (issue 21): the ffct program within this many times ``import pinocchio``.
 TARGET_RATIO = 1.25
@@ -58,9 +65,11 @@ TARGET_RATIO = 1.25
 CACHES = {
     "compiled step": "compiled into the package at install (ffct._native_ext); nothing is "
                      "compiled or cached at run time",
-    "bytecode": "as installed (pip compiles .pyc at install), none written "
-                "(PYTHONDONTWRITEBYTECODE=1); no-bytecode runs: PYTHONPYCACHEPREFIX = a new "
-                "empty directory, every module compiled from source, for both programs",
+    "bytecode": "as installed (pip compiles .pyc at install; ffct's package compiled "
+                "before the runs as pip compiles a wheel's, which an editable install lacks), "
+                "none written (PYTHONDONTWRITEBYTECODE=1); no-bytecode runs: "
+                "PYTHONPYCACHEPREFIX = a new empty directory, every module compiled from "
+                "source, for both programs",
     "example-robot-data": "not used by spacecraft-dual-7dof; no on-disk cache",
     "ffct": "no on-disk cache",
     "os file cache": "warm after the first repetition, for both programs alike",
@@ -165,6 +174,36 @@ def help_imports(env: Mapping[str, str], cwd: str | os.PathLike[str]) -> set[str
     return names
 
 
+def compile_ffct(env: Mapping[str, str], cwd: str | os.PathLike[str]) -> dict[str, object]:
+    """Compile ffct's package to bytecode as pip compiles a wheel's at install.
+
+    ``python -m compileall`` with the runs' interpreter and environment (and so
+    their bytecode location), on the folder ffct is imported from: the checkout's
+    ``ffct/`` for an editable install (whose sources pip does not compile), the
+    installed package otherwise (already compiled: nothing is rewritten).
+
+    Returns:
+        ``package`` (the folder), ``editable`` (it is not in a site-packages folder)
+        and ``compiled`` (how many of its modules had no up-to-date bytecode).
+
+    Raises:
+        ColdStartError: ffct is not importable, or compileall failed.
+    """
+    import importlib.util
+    import sysconfig
+
+    spec = importlib.util.find_spec("ffct")
+    if spec is None or not spec.origin:
+        raise ColdStartError("cold-start program 'compileall' failed: ffct is not importable")
+    folder = Path(spec.origin).parent
+    sites = {Path(sysconfig.get_paths()[k]).resolve() for k in ("purelib", "platlib")}
+    compile_env = {k: v for k, v in env.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    _, _, out = timed_run("compileall", [sys.executable, "-m", "compileall", str(folder)],
+                          compile_env, cwd)
+    return {"package": str(folder), "editable": folder.resolve().parent not in sites,
+            "compiled": sum(line.startswith("Compiling ") for line in out.splitlines())}
+
+
 def _median_ratio(a: Sequence[float], b: Sequence[float]) -> float:
     return statistics.median(x / y for x, y in zip(a, b, strict=True))
 
@@ -204,7 +243,8 @@ def run_cold_start(repeats: int = 5, warm: bool = True, no_bytecode: bool = True
                    progress: Callable[[str], None] | None = None) -> dict[str, object]:
     """Time the cold-start program and its references in fresh processes, interleaved.
 
-    Each repetition runs, in turn: ``python -c pass`` (interpreter start-up),
+    ffct's package is compiled to bytecode first (:func:`compile_ffct`). Each
+    repetition runs, in turn: ``python -c pass`` (interpreter start-up),
     ``python -c "import pinocchio"``, the ffct program, optionally the same program
     again right after (``warm``: nothing is compiled at run time, so this second run
     shows there is nothing left to warm but the OS file cache), optionally both
@@ -219,7 +259,9 @@ def run_cold_start(repeats: int = 5, warm: bool = True, no_bytecode: bool = True
     Returns:
         The JSON payload: wall and CPU samples [s] per program, their medians, the
         per-repetition ratios to ``import pinocchio`` (median), the stage breakdown,
-        the backend that ran, and what ``ffct --help`` imports.
+        the backend that ran, the install measured (``install``: editable or not, and
+        how many of ffct's modules were compiled before the runs), and what
+        ``ffct --help`` imports.
 
     Raises:
         ColdStartError: A program failed.
@@ -232,6 +274,7 @@ def run_cold_start(repeats: int = 5, warm: bool = True, no_bytecode: bool = True
     with tempfile.TemporaryDirectory(prefix="ffct-cold-") as root:
         work = Path(root) / "cwd"  # not the checkout: ``import ffct`` finds the install
         work.mkdir()
+        bytecode = compile_ffct(_base_env(), work)
         for i in range(repeats):
             if progress is not None:
                 progress(f"cold start [{i + 1}/{repeats}]")
@@ -267,6 +310,7 @@ def run_cold_start(repeats: int = 5, warm: bool = True, no_bytecode: bool = True
         "benchmark": "cold_start", "unit": "s", "repeats": repeats,
         "program": FFCT_PROGRAM.strip(), "reference": f'python -c "{_PINOCCHIO}"',
         "robot": "spacecraft-dual-7dof", "tasks": "position x2", "caches": CACHES,
+        "install": bytecode,
         "backend": first["backend"], "backends": first["backends"],
         "modules": first["modules"],
         "target_ratio": TARGET_RATIO,
@@ -293,7 +337,9 @@ def format_cold_start(payload: Mapping[str, object]) -> str:
     lines = [f"Cold start, fresh processes (median of {payload['repeats']}, interleaved; "
              f"backend {payload['backend']}; load average "
              f"{payload['load_average']['before'][0]:.1f}): {payload['robot']}, both "
-             "controllers, first compute of each, against python -c \"import pinocchio\"",
+             "controllers, first compute of each, against python -c \"import pinocchio\""
+             + (" (an editable install)" if payload.get("install", {}).get("editable")
+                else ""),
              f"  {'python -c pass':44s} {wall['python']:7.2f} s",
              f"  {'python -c ' + repr(_PINOCCHIO):44s} {wall['import pinocchio']:7.2f} s"]
     for name in ("ffct", "ffct, second run", "import pinocchio, no bytecode",
