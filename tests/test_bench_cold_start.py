@@ -12,7 +12,7 @@ from ffct.bench import cold_start
 from ffct.cli import main
 
 STAGES = ["import ffct", "import controllers", "load", "build", "first compute simplified",
-          "first compute full-order", "start-up and exit"]
+          "first compute full-order", "start-up", "exit"]
 
 
 def test_quick_cold_start_writes_a_sane_json(tmp_path, capsys):
@@ -28,7 +28,7 @@ def test_quick_cold_start_writes_a_sane_json(tmp_path, capsys):
     assert data["ratio"] == data["ratios"]["ffct / import pinocchio"] > 0
     for name in ("ffct", "ffct, second run"):
         stages = data["stages_s"][name]
-        assert list(stages) == STAGES and all(stages[k] > 0 for k in STAGES[:-1])
+        assert list(stages) == STAGES and all(stages[k] > 0 for k in STAGES)
         assert sum(stages.values()) == pytest.approx(data["wall_s"][name][0])
     assert data["backend"] == data["backends"]["simplified"]
     assert data["backend"] in ("native", "python")

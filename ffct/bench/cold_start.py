@@ -5,7 +5,12 @@ The measured program (:data:`FFCT_PROGRAM`) is what a new user's first script do
 :class:`~ffct.controllers.SimplifiedController` and a
 :class:`~ffct.controllers.FullOrderController` on position tasks of both arms, and
 the first ``compute`` of each. It runs in a new interpreter per repetition, with its
-stages timed inside, and the whole process timed from outside; the reference is
+stages timed inside, and the whole process timed from outside: "start-up" runs from
+the launch to the program's first line (the interpreter, ``site`` and its ``.pth``
+files), "exit" from the last timed line to the process's end (the record printed,
+then the interpreter's teardown of every module and object), both on the clock the
+program reads (``time.perf_counter``, ``CLOCK_MONOTONIC``: one clock for every
+process on Linux); the reference is
 ``python -c "import pinocchio"``, run in the same repetition (interleaved, the ratio
 formed per repetition, then the median taken). Whatever backend ffct uses is what
 is measured: the program only calls the public API, and reports which backend ran
@@ -116,6 +121,7 @@ print(repr({
     "stages": {"import ffct": t1 - t0, "import controllers": t2 - t1, "load": t3 - t2,
                "build": t4 - t3, "first compute simplified": t5 - t4,
                "first compute full-order": t6 - t5},
+    "clock_start": t0,
     "backend": backend(ffct) or backend(simplified) or fallback,
     "backends": {"simplified": backend(simplified) or fallback,
                  "full-order": backend(full) or fallback},
@@ -279,6 +285,7 @@ def run_cold_start(repeats: int = 5, warm: bool = True, no_bytecode: bool = True
             if progress is not None:
                 progress(f"cold start [{i + 1}/{repeats}]")
             for name, argv, run_env in repetition_runs(root, warm, no_bytecode):
+                launched = time.perf_counter()  # the clock the program reads (monotonic)
                 w, c, out = timed_run(name, argv, run_env, work)
                 wall.setdefault(name, []).append(w)
                 cpu.setdefault(name, []).append(c)
@@ -286,7 +293,8 @@ def run_cold_start(repeats: int = 5, warm: bool = True, no_bytecode: bool = True
                     report = ast.literal_eval(out.strip().splitlines()[-1])
                     reports.append(report)
                     st = dict(report["stages"])
-                    st["start-up and exit"] = w - sum(st.values())
+                    st["start-up"] = report["clock_start"] - launched
+                    st["exit"] = w - sum(st.values())
                     stages.setdefault(name, []).append(st)
         modules = help_imports(repetition_runs(root, False, False)[-1][2], work)
     load_after = os.getloadavg()
