@@ -47,6 +47,7 @@ def test_compute_many_is_the_one_by_one_calls(name, robot, controller):
     ref = one_by_one(c, qs, vs, a)
     for threads in (1, 2, 3):
         batch = c.compute_many(qs, vs, a, threads=threads)
+        assert isinstance(batch, ffct.controllers.ControlBatch)  # the name, loaded on first use
         assert len(batch) == 60
         assert np.array_equal(batch.generalized_force, np.stack([r.generalized_force
                                                                  for r, _ in ref]))

@@ -113,13 +113,14 @@ def test_text_shows_each_program_against_its_own_reference():
 #: What a fresh process's first control step (the cold-start program: a catalog robot,
 #: both endpoint controllers, one step each) has no use for, and so must not import: the
 #: readers of URDF checks, MJCF and SRDF (xml.etree), hashing and serialization, the
-#: cooperative controllers and their objects, the QP, the scaling family's generator,
-#: SciPy, example-robot-data, progress bars and plots.
+#: cooperative controllers and their objects, the QP, the batched results of
+#: ``compute_many``, the scaling family's generator, SciPy, example-robot-data,
+#: progress bars and plots.
 UNUSED_BY_A_FIRST_STEP = (
     "xml.etree.ElementTree", "hashlib", "json", "difflib", "importlib.resources", "tempfile",
     "ffct.robot.urdf", "ffct.robot.mjcf", "ffct.robot.srdf", "ffct.controllers.cooperative",
     "ffct.objects", "ffct.solve.qp", "ffct.spacecraft", "ffct.tasks.fit", "scipy",
-    "example_robot_data", "tqdm", "matplotlib")
+    "example_robot_data", "tqdm", "matplotlib", "ffct.controllers.batch")
 
 
 def test_first_control_step_imports_only_what_it_uses(tmp_path):

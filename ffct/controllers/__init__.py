@@ -15,7 +15,6 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 from ffct.controllers.base import Controller, ControlResult, Limits, Posture, TaskState
-from ffct.controllers.batch import ControlBatch
 from ffct.controllers.body_motion import BODY_MOTIONS, DEFAULT_BODY_MOTION, BodyMotion
 from ffct.controllers.fixed_base import FixedBaseController
 from ffct.controllers.full_order import FullOrderController
@@ -31,6 +30,7 @@ from ffct.robot import Robot
 from ffct.tasks import Task
 
 if TYPE_CHECKING:
+    from ffct.controllers.batch import ControlBatch
     from ffct.controllers.cooperative import (
         COOPERATIVE_CONTROLLERS,
         CooperativeFullOrderController,
@@ -38,11 +38,13 @@ if TYPE_CHECKING:
         CooperativeSimplifiedController,
     )
 
-# The cooperative controllers (and the grasped objects they import) on first use
-# (PEP 562): a fresh process's first step with an endpoint controller does not need them.
+# The cooperative controllers (and the grasped objects they import), and the batched
+# results of compute_many, on first use (PEP 562): a fresh process's first step with an
+# endpoint controller needs neither.
 _LAZY = {name: "ffct.controllers.cooperative" for name in (
     "COOPERATIVE_CONTROLLERS", "CooperativeFullOrderController", "CooperativeResult",
     "CooperativeSimplifiedController")}
+_LAZY["ControlBatch"] = "ffct.controllers.batch"
 
 
 def __getattr__(name: str) -> object:

@@ -43,7 +43,6 @@ import numpy as np
 import pinocchio as pin
 
 from ffct.controllers.backend import NativeBackend
-from ffct.controllers.batch import ControlBatch, compute_many
 from ffct.controllers.options import Limits, Posture, check_redundancy, limit_bounds
 from ffct.controllers.units import (
     characteristic_length,
@@ -76,6 +75,7 @@ from ffct.tasks import (
 )
 
 if TYPE_CHECKING:
+    from ffct.controllers.batch import ControlBatch
     from ffct.solve.qp import EquationQP
 
 __all__ = ["ControlResult", "Controller", "Limits", "Posture", "TaskState"]
@@ -401,6 +401,8 @@ class Controller(NativeBackend):
             ConfigurationError: Arrays of the wrong shapes, ``threads`` < 1.
             FfctError: What :meth:`compute` raises at the first state it refuses.
         """
+        from ffct.controllers.batch import compute_many  # on first use: not a first step's
+
         return compute_many(self, q, v, desired_accel, threads=threads, **inputs)
 
     def _finish_native(self, out: tuple) -> ControlResult:
