@@ -154,3 +154,30 @@ def test_ffct_is_compiled_before_the_runs_as_pip_compiles_a_wheel(tmp_path):
     assert first["compiled"] >= 0
     again = cold_start.compile_ffct(env, tmp_path)
     assert again["compiled"] == 0  # nothing left without bytecode
+
+
+def test_the_docs_show_the_committed_cold_start():
+    """docs/benchmarks.md's '## Cold start' shows benchmarks/results/cold_start.json."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    data = json.loads((root / "benchmarks" / "results" / "cold_start.json").read_text())
+    text = (root / "docs" / "benchmarks.md").read_text()
+    section = text.split("## Cold start", 1)[1].split("\n## ", 1)[0]
+    wall, ratios, stages = data["median_wall_s"], data["ratios"], data["stages_s"]["ffct"]
+    nb = "ffct, no bytecode / import pinocchio, no bytecode"
+    phrases = [f"{wall['ffct']:.3f} s", f"**{data['ratio']:.2f} times**",
+               f"{wall['import pinocchio']:.3f} s", f"{wall['python']:.3f} s",
+               f"CPU time {data['cpu_ratios']['ffct / import pinocchio']:.2f} times",
+               f"{wall['ffct, second run']:.3f} s", f"{wall['ffct, no bytecode']:.2f} s",
+               f"{ratios[nb]:.2f} times", f"{data['help']['median_wall_s']:.2f} s",
+               f"load average {data['load_average']['before'][0]:.1f}",
+               data["machine"]["date"][:10], f"median of {data['repeats']}",
+               f"the first computes {stages['first compute simplified'] * 1e3:.1f} ms and "
+               f"{stages['first compute full-order'] * 1e3:.2f} ms"]
+    phrases += [f"{k} {stages[k]:.3f}" for k in ("import ffct", "import controllers", "load",
+                                                 "build", "start-up", "exit")]
+    flat = " ".join(section.split())
+    assert [p for p in phrases if p not in flat] == []
+    assert ("measured on an editable install" in flat) is data["install"]["editable"]
+    assert ("does not import Pinocchio" in flat) is not data["help"]["imports"]["pinocchio"]
