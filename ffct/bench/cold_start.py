@@ -5,7 +5,12 @@ The measured program (:data:`FFCT_PROGRAM`) is what a new user's first script do
 :class:`~ffct.controllers.SimplifiedController` and a
 :class:`~ffct.controllers.FullOrderController` on position tasks of both arms, and
 the first ``compute`` of each. It runs in a new interpreter per repetition, with its
-stages timed inside, and the whole process timed from outside; the reference is
+stages timed inside, and the whole process timed from outside: "start-up" runs from
+the launch to the program's first line (the interpreter, ``site`` and its ``.pth``
+files), "exit" from the last timed line to the process's end (the record printed,
+then the interpreter's teardown of every module and object), both on the clock the
+program reads (``time.perf_counter``, ``CLOCK_MONOTONIC``: one clock for every
+process on Linux); the reference is
 ``python -c "import pinocchio"``, run in the same repetition (interleaved, the ratio
 formed per repetition, then the median taken). Whatever backend ffct uses is what
 is measured: the program only calls the public API, and reports which backend ran
@@ -22,7 +27,13 @@ What each cache is in the runs, cache by cache (written into the results,
   costs what the first run does.
 - Python bytecode: pip compiles every installed module at install, so a fresh
   install has bytecode, and the cold run reads what is installed but writes none
-  (``PYTHONDONTWRITEBYTECODE=1``: every repetition sees the same files). The
+  (``PYTHONDONTWRITEBYTECODE=1``: every repetition sees the same files). An
+  editable install (``pip install -e``, ``make venv``) is not compiled at install:
+  its modules are the checkout's sources, whose bytecode the first import writes.
+  Before the runs, ffct's own package is compiled as pip compiles a wheel's
+  (``python -m compileall``, :func:`compile_ffct`; nothing to do for a wheel's
+  install), so that an editable install is measured as the installed wheel is and
+  not with ffct's modules compiled from source in every run. The
   *no-bytecode* runs also set ``PYTHONPYCACHEPREFIX`` to a new empty directory, so
   every module (ffct's, numpy's, Pinocchio's) is compiled from source, for ffct and
   for the ``import pinocchio`` reference alike.
@@ -48,8 +59,9 @@ from pathlib import Path
 
 from ffct.errors import FfctError
 
-__all__ = ["CACHES", "FFCT_PROGRAM", "TARGET_RATIO", "ColdStartError", "format_cold_start",
-           "help_imports", "repetition_runs", "run_cold_start", "timed_run"]
+__all__ = ["CACHES", "FFCT_PROGRAM", "TARGET_RATIO", "ColdStartError", "compile_ffct",
+           "format_cold_start", "help_imports", "repetition_runs", "run_cold_start",
+           "timed_run"]
 
 #: The target (issue 21): the ffct program within this many times ``import pinocchio``.
 TARGET_RATIO = 1.25
@@ -58,9 +70,11 @@ TARGET_RATIO = 1.25
 CACHES = {
     "compiled step": "compiled into the package at install (ffct._native_ext); nothing is "
                      "compiled or cached at run time",
-    "bytecode": "as installed (pip compiles .pyc at install), none written "
-                "(PYTHONDONTWRITEBYTECODE=1); no-bytecode runs: PYTHONPYCACHEPREFIX = a new "
-                "empty directory, every module compiled from source, for both programs",
+    "bytecode": "as installed (pip compiles .pyc at install; ffct's package compiled "
+                "before the runs as pip compiles a wheel's, which an editable install lacks), "
+                "none written (PYTHONDONTWRITEBYTECODE=1); no-bytecode runs: "
+                "PYTHONPYCACHEPREFIX = a new empty directory, every module compiled from "
+                "source, for both programs",
     "example-robot-data": "not used by spacecraft-dual-7dof; no on-disk cache",
     "ffct": "no on-disk cache",
     "os file cache": "warm after the first repetition, for both programs alike",
@@ -107,6 +121,7 @@ print(repr({
     "stages": {"import ffct": t1 - t0, "import controllers": t2 - t1, "load": t3 - t2,
                "build": t4 - t3, "first compute simplified": t5 - t4,
                "first compute full-order": t6 - t5},
+    "clock_start": t0,
     "backend": backend(ffct) or backend(simplified) or fallback,
     "backends": {"simplified": backend(simplified) or fallback,
                  "full-order": backend(full) or fallback},
@@ -165,6 +180,36 @@ def help_imports(env: Mapping[str, str], cwd: str | os.PathLike[str]) -> set[str
     return names
 
 
+def compile_ffct(env: Mapping[str, str], cwd: str | os.PathLike[str]) -> dict[str, object]:
+    """Compile ffct's package to bytecode as pip compiles a wheel's at install.
+
+    ``python -m compileall`` with the runs' interpreter and environment (and so
+    their bytecode location), on the folder ffct is imported from: the checkout's
+    ``ffct/`` for an editable install (whose sources pip does not compile), the
+    installed package otherwise (already compiled: nothing is rewritten).
+
+    Returns:
+        ``package`` (the folder), ``editable`` (it is not in a site-packages folder)
+        and ``compiled`` (how many of its modules had no up-to-date bytecode).
+
+    Raises:
+        ColdStartError: ffct is not importable, or compileall failed.
+    """
+    import importlib.util
+    import sysconfig
+
+    spec = importlib.util.find_spec("ffct")
+    if spec is None or not spec.origin:
+        raise ColdStartError("cold-start program 'compileall' failed: ffct is not importable")
+    folder = Path(spec.origin).parent
+    sites = {Path(sysconfig.get_paths()[k]).resolve() for k in ("purelib", "platlib")}
+    compile_env = {k: v for k, v in env.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    _, _, out = timed_run("compileall", [sys.executable, "-m", "compileall", str(folder)],
+                          compile_env, cwd)
+    return {"package": str(folder), "editable": folder.resolve().parent not in sites,
+            "compiled": sum(line.startswith("Compiling ") for line in out.splitlines())}
+
+
 def _median_ratio(a: Sequence[float], b: Sequence[float]) -> float:
     return statistics.median(x / y for x, y in zip(a, b, strict=True))
 
@@ -204,7 +249,8 @@ def run_cold_start(repeats: int = 5, warm: bool = True, no_bytecode: bool = True
                    progress: Callable[[str], None] | None = None) -> dict[str, object]:
     """Time the cold-start program and its references in fresh processes, interleaved.
 
-    Each repetition runs, in turn: ``python -c pass`` (interpreter start-up),
+    ffct's package is compiled to bytecode first (:func:`compile_ffct`). Each
+    repetition runs, in turn: ``python -c pass`` (interpreter start-up),
     ``python -c "import pinocchio"``, the ffct program, optionally the same program
     again right after (``warm``: nothing is compiled at run time, so this second run
     shows there is nothing left to warm but the OS file cache), optionally both
@@ -219,7 +265,9 @@ def run_cold_start(repeats: int = 5, warm: bool = True, no_bytecode: bool = True
     Returns:
         The JSON payload: wall and CPU samples [s] per program, their medians, the
         per-repetition ratios to ``import pinocchio`` (median), the stage breakdown,
-        the backend that ran, and what ``ffct --help`` imports.
+        the backend that ran, the install measured (``install``: editable or not, and
+        how many of ffct's modules were compiled before the runs), and what
+        ``ffct --help`` imports.
 
     Raises:
         ColdStartError: A program failed.
@@ -232,10 +280,12 @@ def run_cold_start(repeats: int = 5, warm: bool = True, no_bytecode: bool = True
     with tempfile.TemporaryDirectory(prefix="ffct-cold-") as root:
         work = Path(root) / "cwd"  # not the checkout: ``import ffct`` finds the install
         work.mkdir()
+        bytecode = compile_ffct(_base_env(), work)
         for i in range(repeats):
             if progress is not None:
                 progress(f"cold start [{i + 1}/{repeats}]")
             for name, argv, run_env in repetition_runs(root, warm, no_bytecode):
+                launched = time.perf_counter()  # the clock the program reads (monotonic)
                 w, c, out = timed_run(name, argv, run_env, work)
                 wall.setdefault(name, []).append(w)
                 cpu.setdefault(name, []).append(c)
@@ -243,7 +293,8 @@ def run_cold_start(repeats: int = 5, warm: bool = True, no_bytecode: bool = True
                     report = ast.literal_eval(out.strip().splitlines()[-1])
                     reports.append(report)
                     st = dict(report["stages"])
-                    st["start-up and exit"] = w - sum(st.values())
+                    st["start-up"] = report["clock_start"] - launched
+                    st["exit"] = w - sum(st.values())
                     stages.setdefault(name, []).append(st)
         modules = help_imports(repetition_runs(root, False, False)[-1][2], work)
     load_after = os.getloadavg()
@@ -267,6 +318,7 @@ def run_cold_start(repeats: int = 5, warm: bool = True, no_bytecode: bool = True
         "benchmark": "cold_start", "unit": "s", "repeats": repeats,
         "program": FFCT_PROGRAM.strip(), "reference": f'python -c "{_PINOCCHIO}"',
         "robot": "spacecraft-dual-7dof", "tasks": "position x2", "caches": CACHES,
+        "install": bytecode,
         "backend": first["backend"], "backends": first["backends"],
         "modules": first["modules"],
         "target_ratio": TARGET_RATIO,
@@ -293,7 +345,9 @@ def format_cold_start(payload: Mapping[str, object]) -> str:
     lines = [f"Cold start, fresh processes (median of {payload['repeats']}, interleaved; "
              f"backend {payload['backend']}; load average "
              f"{payload['load_average']['before'][0]:.1f}): {payload['robot']}, both "
-             "controllers, first compute of each, against python -c \"import pinocchio\"",
+             "controllers, first compute of each, against python -c \"import pinocchio\""
+             + (" (an editable install)" if payload.get("install", {}).get("editable")
+                else ""),
              f"  {'python -c pass':44s} {wall['python']:7.2f} s",
              f"  {'python -c ' + repr(_PINOCCHIO):44s} {wall['import pinocchio']:7.2f} s"]
     for name in ("ffct", "ffct, second run", "import pinocchio, no bytecode",
