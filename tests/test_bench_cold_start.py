@@ -12,7 +12,7 @@ from ffct.bench import cold_start
 from ffct.cli import main
 
 STAGES = ["import ffct", "import controllers", "load", "build", "first compute simplified",
-          "first compute full-order", "start-up and exit"]
+          "first compute full-order", "start-up", "exit"]
 
 
 def test_quick_cold_start_writes_a_sane_json(tmp_path, capsys):
@@ -28,7 +28,7 @@ def test_quick_cold_start_writes_a_sane_json(tmp_path, capsys):
     assert data["ratio"] == data["ratios"]["ffct / import pinocchio"] > 0
     for name in ("ffct", "ffct, second run"):
         stages = data["stages_s"][name]
-        assert list(stages) == STAGES and all(stages[k] > 0 for k in STAGES[:-1])
+        assert list(stages) == STAGES and all(stages[k] > 0 for k in STAGES)
         assert sum(stages.values()) == pytest.approx(data["wall_s"][name][0])
     assert data["backend"] == data["backends"]["simplified"]
     assert data["backend"] in ("native", "python")
@@ -40,6 +40,7 @@ def test_quick_cold_start_writes_a_sane_json(tmp_path, capsys):
     assert data["program"].startswith("import time") and "spacecraft-dual-7dof" in data["program"]
     assert set(data["caches"]) == {"compiled step", "bytecode", "example-robot-data", "ffct",
                                    "os file cache"}
+    assert set(data["install"]) == {"package", "editable", "compiled"}
 
 
 def test_a_failing_program_is_reported(tmp_path):
@@ -112,13 +113,14 @@ def test_text_shows_each_program_against_its_own_reference():
 #: What a fresh process's first control step (the cold-start program: a catalog robot,
 #: both endpoint controllers, one step each) has no use for, and so must not import: the
 #: readers of URDF checks, MJCF and SRDF (xml.etree), hashing and serialization, the
-#: cooperative controllers and their objects, the QP, the scaling family's generator,
-#: SciPy, example-robot-data, progress bars and plots.
+#: cooperative controllers and their objects, the QP, the batched results of
+#: ``compute_many``, the scaling family's generator, SciPy, example-robot-data,
+#: progress bars and plots.
 UNUSED_BY_A_FIRST_STEP = (
     "xml.etree.ElementTree", "hashlib", "json", "difflib", "importlib.resources", "tempfile",
     "ffct.robot.urdf", "ffct.robot.mjcf", "ffct.robot.srdf", "ffct.controllers.cooperative",
     "ffct.objects", "ffct.solve.qp", "ffct.spacecraft", "ffct.tasks.fit", "scipy",
-    "example_robot_data", "tqdm", "matplotlib")
+    "example_robot_data", "tqdm", "matplotlib", "ffct.controllers.batch")
 
 
 def test_first_control_step_imports_only_what_it_uses(tmp_path):
@@ -130,3 +132,52 @@ def test_first_control_step_imports_only_what_it_uses(tmp_path):
     modules = set(ast.literal_eval(out.strip().splitlines()[-1]))
     assert sorted(modules.intersection(UNUSED_BY_A_FIRST_STEP)) == []
     assert ("ffct._native_ext" in modules) == _native.available  # the compiled step ran
+
+
+def test_ffct_is_compiled_before_the_runs_as_pip_compiles_a_wheel(tmp_path):
+    """An editable install's sources get the bytecode a wheel's install has.
+
+    After :func:`compile_ffct` every module of the package has up-to-date bytecode, so
+    a second call compiles nothing; the install is reported editable or not.
+    """
+    import sysconfig
+    from pathlib import Path
+
+    import ffct
+
+    env = cold_start._base_env()
+    first = cold_start.compile_ffct(env, tmp_path)
+    folder = Path(ffct.__file__).parent
+    assert first["package"] == str(folder)
+    sites = {Path(sysconfig.get_paths()[k]).resolve() for k in ("purelib", "platlib")}
+    assert first["editable"] is (folder.resolve().parent not in sites)
+    assert first["compiled"] >= 0
+    again = cold_start.compile_ffct(env, tmp_path)
+    assert again["compiled"] == 0  # nothing left without bytecode
+
+
+def test_the_docs_show_the_committed_cold_start():
+    """docs/benchmarks.md's '## Cold start' shows benchmarks/results/cold_start.json."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    data = json.loads((root / "benchmarks" / "results" / "cold_start.json").read_text())
+    text = (root / "docs" / "benchmarks.md").read_text()
+    section = text.split("## Cold start", 1)[1].split("\n## ", 1)[0]
+    wall, ratios, stages = data["median_wall_s"], data["ratios"], data["stages_s"]["ffct"]
+    nb = "ffct, no bytecode / import pinocchio, no bytecode"
+    phrases = [f"{wall['ffct']:.3f} s", f"**{data['ratio']:.2f} times**",
+               f"{wall['import pinocchio']:.3f} s", f"{wall['python']:.3f} s",
+               f"CPU time {data['cpu_ratios']['ffct / import pinocchio']:.2f} times",
+               f"{wall['ffct, second run']:.3f} s", f"{wall['ffct, no bytecode']:.2f} s",
+               f"{ratios[nb]:.2f} times", f"{data['help']['median_wall_s']:.2f} s",
+               f"load average {data['load_average']['before'][0]:.1f}",
+               data["machine"]["date"][:10], f"median of {data['repeats']}",
+               f"the first computes {stages['first compute simplified'] * 1e3:.1f} ms and "
+               f"{stages['first compute full-order'] * 1e3:.2f} ms"]
+    phrases += [f"{k} {stages[k]:.3f}" for k in ("import ffct", "import controllers", "load",
+                                                 "build", "start-up", "exit")]
+    flat = " ".join(section.split())
+    assert [p for p in phrases if p not in flat] == []
+    assert ("measured on an editable install" in flat) is data["install"]["editable"]
+    assert ("does not import Pinocchio" in flat) is not data["help"]["imports"]["pinocchio"]
