@@ -599,7 +599,10 @@ struct Loop::Impl {
   void sample(double t, bool keep) {
     const LoopArrays& a = arrays;
     const long row = logged;
-    pinocchio::framesForwardKinematics(model, log_data, q);
+    // one kinematics pass with the rates for the frames and both energies (their (q, v)
+    // overloads would each run it again: the same numbers)
+    pinocchio::forwardKinematics(model, log_data, q, v);
+    pinocchio::updateFramePlacements(model, log_data);
     const long nmon = static_cast<long>(spec.monitors.size());
     size_t e = 0;
     for (long i = 0; i < nmon; ++i) {
@@ -649,8 +652,8 @@ struct Loop::Impl {
         }
       }
     }
-    const double kinetic = pinocchio::computeKineticEnergy(model, log_data, q, v);
-    energy = kinetic + pinocchio::computePotentialEnergy(model, log_data, q);
+    const double kinetic = pinocchio::computeKineticEnergy(model, log_data);
+    energy = kinetic + pinocchio::computePotentialEnergy(model, log_data);
     potential = 0.0;  // JointDisturbance.potential
     if (spec.spring != 0.0) {
       pinocchio::difference(model, q0, q, dq);
