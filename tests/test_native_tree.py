@@ -43,10 +43,10 @@ def with_extras():
 
 
 def unrotated(root, armature):
-    """A root and a chain and a branch of revolute joints about x, y and z (bounded and
-    not) placed without rotation (the kernel's shortcut for them), a prismatic joint and
-    a revolute one placed with a rotation between them.
+    """A root, then revolute joints about x, y and z placed without rotation.
 
+    A chain and a branch of them, bounded and not (the kernel's shortcut for them), with
+    a prismatic joint and a revolute one placed with a rotation between them.
     ``armature``: on every joint (the free root's shortcut is then off).
     """
     model = pin.Model()
