@@ -57,6 +57,17 @@ inline Mat3 axis_rotation(int aligned, const Vec3& axis, double c, double s) {
 // inside TreeDynamics::Impl::aba, which is also built for x86-64-v3 (FFCT_CLONES, chosen
 // at load time). Eigen's fixed-size products were out-of-line calls there, compiled for
 // the baseline only, and half of the kernel's time.
+// The kernel itself is built for x86-64-v4 too (AVX-512: a column of six doubles in one
+// masked register, not a 4 + 2 pair), where the step's kernels stop at v3
+// (linalg.hpp's FFCT_CLONES): about a tenth faster on AVX-512 processors.
+#if defined(__x86_64__) && defined(__GLIBC__) && defined(__GNUC__) && !defined(__clang__) && \
+    __GNUC__ >= 11
+#define FFCT_TREE_CLONES \
+  __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define FFCT_TREE_CLONES FFCT_CLONES
+#endif
+
 #if defined(__GNUC__)
 #define FFCT_INLINE inline __attribute__((always_inline))
 #else
@@ -255,7 +266,7 @@ struct TreeDynamics::Impl {
     mul3v_add(pr, tj.data(), tl, tl);
   }
 
-  FFCT_CLONES void aba(const double* q, const double* v, const double* tau, double* qdd) {
+  FFCT_TREE_CLONES void aba(const double* q, const double* v, const double* tau, double* qdd) {
     const int n = static_cast<int>(m.joints.size());
     if (root_shortcut_) tau_root_ = tau + m.joints[root_].idx_v;
     // pass 1: placements, velocities, bias accelerations and forces, inertias (world)

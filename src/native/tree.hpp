@@ -5,10 +5,10 @@
 // prismatic joints, each axis a unit vector. It computes only what the accelerations
 // need (no Jacobian, no output forces, no joint-data visitors), solves a free-flyer
 // root in one 6 x 6 solve by 3 x 3 blocks, and does it in inlined fixed-size loops on
-// plain arrays, also built for x86-64-v3 (FFCT_CLONES): about 2.5 times as fast as
-// pinocchio::aba on these trees (cpp_tree/cpp_aba in benchmarks/results/loop.json;
-// tests/test_native_tree.py checks it against pinocchio.aba; loop.cpp falls back to
-// Pinocchio for other joints).
+// plain arrays, also built for x86-64-v4 and -v3 (chosen at load time): about 2.8 times
+// as fast as pinocchio::aba on these trees (cpp_tree/cpp_aba in
+// benchmarks/results/loop.json; tests/test_native_tree.py checks it against
+// pinocchio.aba; loop.cpp falls back to Pinocchio for other joints).
 //
 // Free of Pinocchio (loop.cpp builds the TreeModel from a pinocchio::Model): Eigen only.
 #pragma once
