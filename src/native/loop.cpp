@@ -599,8 +599,8 @@ struct Loop::Impl {
   void sample(double t, bool keep) {
     const LoopArrays& a = arrays;
     const long row = logged;
-    // one kinematics pass with the rates for the frames and both energies (their (q, v)
-    // overloads would each run it again: the same numbers)
+    // one kinematics pass with the rates for the frames, both energies and the momentum
+    // (their (q, v) overloads would each run it again: the same numbers)
     pinocchio::forwardKinematics(model, log_data, q, v);
     pinocchio::updateFramePlacements(model, log_data);
     const long nmon = static_cast<long>(spec.monitors.size());
@@ -674,7 +674,7 @@ struct Loop::Impl {
     Eigen::Map<Vector>(a.v + row * nv, nv) = v;
     Eigen::Map<Vector>(a.tau + row * nj, nj) = tau;
     Eigen::Map<Vector>(a.tau_commanded + row * nj, nj) = commanded;
-    const auto& hg = pinocchio::computeCentroidalMomentum(model, log_data, q, v);
+    const auto& hg = pinocchio::computeCentroidalMomentum(model, log_data);  // its pass
     Eigen::Map<Eigen::Matrix<double, 6, 1>>(a.momentum + row * 6) = hg.toVector();
     a.energy[row] = energy;
     a.work[row] = work;
