@@ -105,3 +105,21 @@ def test_docs_only_rewrites_the_tables_between_the_markers(tmp_path):
     with pytest.raises(SystemExit, match="markers"):
         bench.main(["--out", str(results), "--docs", str(page), "--docs-only"])
 
+
+
+def test_the_simulation_speed_table_is_the_results_file():
+    """docs/benchmarks.md's 'Simulation speed' table: simulation.json's factors, row by row."""
+    rows = json.loads((ROOT / "benchmarks" / "results" / "simulation.json").read_text())["rows"]
+    docs = (ROOT / "docs" / "benchmarks.md").read_text()
+    section = docs[docs.index("## Simulation speed"):docs.index("## Closed loop")]
+    for scenario in ("endpoint", "cooperative"):
+        for robot in ("spacecraft-dual-7dof", "planar-two-arm"):
+            rate = {r["controller"]: r for r in rows
+                    if r["scenario"] == scenario and r["robot"] == robot}
+            line = next(x for x in section.splitlines()
+                        if x.startswith(f"| {scenario} | {robot} |"))
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            assert cells[2].startswith(f"{rate['simplified']['real_time_factor']:.1f}x")
+            assert cells[3] == f"{rate['full']['real_time_factor']:.1f}x"
+            if robot == "spacecraft-dual-7dof":  # the wall time of the 10 s run
+                assert f"({rate['simplified']['median_wall_s']:.3f} s)" in cells[2]

@@ -76,6 +76,7 @@ def test_self_timed_variants_report_their_own_time():
 
 
 def _fake_native(monkeypatch, available=True):
+    import ffct._native  # noqa: F401 - the controllers keep the real module; the bench's lookup gets the fake
     from ffct.controllers import SimplifiedController
 
     seen = []
@@ -112,3 +113,45 @@ def test_no_cpp_floor_without_an_available_native_backend(monkeypatch):
     monkeypatch.setitem(sys.modules, "ffct._native", None)  # not importable
     c = bench.case_callables("spacecraft-7dof", "position", mujoco=False, baselines=())
     assert not any(k.startswith("floor-cpp:") for k in c.fns)
+
+
+def _committed_rows():
+    """``benchmarks/results/bench.json``'s rows as the suite's row objects."""
+    import json
+    from pathlib import Path
+    from types import SimpleNamespace
+
+    from ffct.bench.timing import Timing
+
+    data = json.loads((Path(__file__).resolve().parent.parent / "benchmarks" / "results" /
+                       "bench.json").read_text())
+    return data["rows"], [SimpleNamespace(
+        robot=r["robot"], nv=r["nv"], kind=r["kind"], arms=r["arms"],
+        timings={k: Timing(**v) for k, v in r["timings"].items()}, ratios=r["ratios"],
+        floor_ratios=r["floor_ratios"], cpp_floor_ratios=r.get("cpp_floor_ratios", {}))
+        for r in data["rows"]]
+
+
+def test_the_docs_step_table_and_its_ranges_are_the_committed_run():
+    import re
+    from pathlib import Path
+
+    from ffct.bench.tables import format_suite_table
+
+    raw, rows = _committed_rows()
+    docs = (Path(__file__).resolve().parent.parent / "docs" / "benchmarks.md").read_text()
+    assert format_suite_table(rows, markdown=True) in docs
+    flat = re.sub(r"\s+", " ", docs)
+
+    def span(values):
+        return f"{min(values):.2f}-{max(values):.2f}"
+
+    floor = span([r["floor_ratios"]["simplified"] for r in raw])
+    assert f"within {floor} times its Python-call floor at every n" in flat
+    small = span([r["ratios"]["step:full-structured"] for r in raw if r["nv"] <= 20])
+    many = span([r["ratios"]["step:full-structured"] for r in raw
+                 if r["family"] and r["arms"] >= 3])
+    assert f"{small} times the simplified one up to n = 20 and {many} times for 3 to 14 arms" \
+        in flat
+    worst = max(v for r in raw for v in r["torque_error"].values() if v is not None)
+    assert f"to {worst:.0e} N m in this run" in flat
