@@ -29,6 +29,7 @@ def test_the_cluster_paragraph_is_the_recorded_run():
                 f"processes, {run['samples_per_s']:.1f} samples per second, at a load average "
                 f"of {run['load_average']:.1f} when it started")
     assert expected in docs
+    assert f"so 1000 samples take about {1000 / run['samples_per_s']:.0f} s" in docs
     assert (f"The first {run['checked_rows']} rows equalled the serial computation's, bit for "
             "bit") in docs
     assert (f"less than the 1% model error in {run['simplification_smaller']} of the "
