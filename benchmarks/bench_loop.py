@@ -15,11 +15,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import sys
 from pathlib import Path
 
-from ffct.bench import write_json
+from ffct.bench import replace_marked_block, write_json
 from ffct.bench.loop import batch_speed, loop_speed, markdown_report, monte_carlo_speed
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -30,12 +29,7 @@ ROBOTS = (("spacecraft-dual-7dof", "simplified"), ("planar-two-arm", "simplified
 
 def update_docs(results: dict, path: Path) -> None:
     """Replace the tables between the markers of ``path`` by those of ``results``."""
-    text = path.read_text(encoding="utf-8")
-    block = f"{BEGIN}\n\n{markdown_report(results)}\n\n{END}"
-    pattern = re.compile(re.escape(BEGIN) + ".*?" + re.escape(END), re.S)
-    if not pattern.search(text):
-        raise SystemExit(f"{path}: no '{BEGIN}' ... '{END}' markers")
-    path.write_text(pattern.sub(lambda _: block, text), encoding="utf-8")
+    replace_marked_block(path, BEGIN, END, markdown_report(results))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -8,13 +8,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 import sys
 from pathlib import Path
 
 from tqdm import tqdm
 
-from ffct.bench import write_json
+from ffct.bench import replace_marked_block, write_json
 from ffct.bench.zoo import (
     ISSUE_ROBOTS,
     WITH_ARMS,
@@ -44,12 +43,7 @@ def summary(rows: list) -> dict[str, object]:
 
 def update_docs(rows: list, path: Path) -> None:
     """Replace the table between the markers of ``path``."""
-    text = path.read_text(encoding="utf-8")
-    block = f"{BEGIN}\n\n{summary_sentence(rows)}\n\n{markdown_table(rows)}\n\n{END}"
-    pattern = re.compile(re.escape(BEGIN) + ".*?" + re.escape(END), re.S)
-    if not pattern.search(text):
-        raise SystemExit(f"{path}: no '{BEGIN}' ... '{END}' markers")
-    path.write_text(pattern.sub(lambda _: block, text), encoding="utf-8")
+    replace_marked_block(path, BEGIN, END, f"{summary_sentence(rows)}\n\n{markdown_table(rows)}")
 
 
 def main(argv: list[str] | None = None) -> int:

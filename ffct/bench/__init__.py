@@ -50,6 +50,7 @@ from ffct.bench.timing import (
     Timing,
     interleaved_samples,
     machine_info,
+    replace_marked_block,
     time_variants,
     write_json,
 )
@@ -104,5 +105,6 @@ __all__ = [
     "suite_callables",
     "suite_row",
     "time_variants",
+    "replace_marked_block",
     "write_json",
 ]

@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import os
 import platform
+import re
 import statistics
 import sys
 import time
@@ -201,6 +202,22 @@ def write_json(path: str | os.PathLike[str], payload: dict[str, object]) -> Path
     out.write_text(json.dumps({"machine": machine_info(), **payload}, indent=2,
                               default=default) + "\n")
     return out
+
+
+def replace_marked_block(path: str | os.PathLike[str], begin: str, end: str,
+                         body: str) -> None:
+    """Replace what lies between the lines ``begin`` and ``end`` of a docs page by ``body``.
+
+    Raises:
+        SystemExit: The page lacks the markers (a benchmark script's error).
+    """
+    path = Path(path)
+    text = path.read_text(encoding="utf-8")
+    pattern = re.compile(re.escape(begin) + ".*?" + re.escape(end), re.S)
+    if not pattern.search(text):
+        raise SystemExit(f"{path}: no '{begin}' ... '{end}' markers")
+    block = f"{begin}\n\n{body}\n\n{end}"
+    path.write_text(pattern.sub(lambda _: block, text), encoding="utf-8")
 
 
 def progress(msg: str) -> None:
